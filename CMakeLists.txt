@@ -1,0 +1,65 @@
+# evbsort: one library per module (see ../shared/CONVENTIONS.md), the evbsort executable, tests.
+cmake_minimum_required(VERSION 3.25)
+project(evbsort VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  # Simulation, ray tracing and planning are unusable without optimisation; keep asserts and symbols.
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
+
+option(EVB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EVB_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+if(EVB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Flags for our own targets only (third-party headers are included as SYSTEM).
+function(evb_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Simbody REQUIRED)
+find_package(ompl REQUIRED)
+find_package(fcl REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(embree 3 REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_package(urdfdom REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(benchmark REQUIRED)
+if(EVB_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+# ViSP is found inside perception/ only: its config rewrites CMAKE_CXX_FLAGS (-fopenmp) and
+# CMAKE_CXX_STANDARD, which must not leak into the other modules.
+
+# Where the runtime finds assets/ and web/ unless --assets / EVBSORT_ASSETS says otherwise.
+set(EVB_SOURCE_ROOT "${CMAKE_SOURCE_DIR}")
+
+add_subdirectory(bt)
+add_subdirectory(sim)
+add_subdirectory(perception)
+add_subdirectory(planning)
+add_subdirectory(bt/skills)
+add_subdirectory(tests/bench)
+add_subdirectory(server)
+
+if(EVB_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

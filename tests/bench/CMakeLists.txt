@@ -1,0 +1,7 @@
+# evb_bench: the benchmark suites behind `evbsort bench`. Each module adds its <module>_bench.cpp here.
+add_library(evb_bench STATIC
+  suites.cpp
+)
+evb_warnings(evb_bench)
+target_include_directories(evb_bench PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evb_bench PUBLIC evb_bt evb_sim evb_perception evb_planning)

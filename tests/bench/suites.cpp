@@ -1,0 +1,13 @@
+// The registry of benchmark suites: one line per module (declared in suites.h).
+#include "tests/bench/suites.h"
+
+namespace evb::bench {
+
+const std::vector<Suite>& allSuites() {
+  static const std::vector<Suite> suites = {
+      // {"bt", &runBtBench},
+  };
+  return suites;
+}
+
+}  // namespace evb::bench

@@ -1,0 +1,12 @@
+// Entry points of each module's benchmark suite (one file per module in tests/bench/).
+#pragma once
+
+#include <vector>
+
+#include "tests/bench/bench.h"
+
+namespace evb::bench {
+
+// void runBtBench(const Options& options, std::vector<Figure>& figures);
+
+}  // namespace evb::bench
