@@ -1,0 +1,89 @@
+<?xml version="1.0"?>
+<!-- KUKA KMR iiwa: KMP 200 omniMove base, LBR iiwa 14 R820 arm, OnRobot VG10 suction gripper,
+     eye-in-hand RGB-D camera and two SICK S300 laser frames. Figures from DESIGN.md section 5.
+     The base link origin is the centre of the base footprint on the floor; the planar (x, y, yaw)
+     mobility of the base is added by the simulator. Limits the URDF cannot express (accelerations,
+     base speed limits, sensor parameters) are in kmr_iiwa.json. -->
+<robot name="kmr_iiwa">
+  <material name="kuka_orange"><color rgba="0.96 0.47 0.0 1"/></material>
+  <material name="kuka_grey"><color rgba="0.55 0.55 0.58 1"/></material>
+  <material name="dark"><color rgba="0.15 0.15 0.17 1"/></material>
+  <material name="gripper_blue"><color rgba="0.2 0.35 0.75 1"/></material>
+  <link name="base_link">
+    <inertial><origin xyz="0 0 0.35"/><mass value="390"/><inertia ixx="28.82425" ixy="0" ixz="0" iyy="53.833" iyz="0" izz="50.80725"/></inertial>
+    <visual><origin xyz="0 0 0.35"/><geometry><box size="1.08 0.63 0.7"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0 0.35"/><geometry><box size="1.08 0.63 0.7"/></geometry></collision>
+  </link>
+  <link name="laser_front"/>
+  <joint name="laser_front_joint" type="fixed"><parent link="base_link"/><child link="laser_front"/><origin xyz="0.464 -0.256 0.117" rpy="0 0 -0.7853981633974483"/></joint>
+  <link name="laser_rear"/>
+  <joint name="laser_rear_joint" type="fixed"><parent link="base_link"/><child link="laser_rear"/><origin xyz="-0.464 0.256 0.117" rpy="0 0 2.356194490192345"/></joint>
+  <link name="iiwa_link_0">
+    <inertial><origin xyz="-0.1 0 0.07"/><mass value="5"/><inertia ixx="0.05" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.03"/></inertial>
+    <visual><origin xyz="0 0 0.07875"/><geometry><cylinder radius="0.11" length="0.1575"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0 0.07875"/><geometry><cylinder radius="0.11" length="0.1575"/></geometry></collision>
+  </link>
+  <joint name="iiwa_mount_joint" type="fixed"><parent link="base_link"/><child link="iiwa_link_0"/><origin xyz="0.363 -0.184 0.7" rpy="0 0 -1.5707963267948966"/></joint>
+  <link name="iiwa_link_1">
+    <inertial><origin xyz="0 -0.03 0.12"/><mass value="5.76"/><inertia ixx="0.0333" ixy="0" ixz="0" iyy="0.033" iyz="0" izz="0.0123"/></inertial>
+    <visual><origin xyz="0 0 0.10125" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.2025"/></geometry><material name="kuka_orange"/></visual>
+    <collision><origin xyz="0 0 0.10125" rpy="0 0 0"/><geometry><cylinder radius="0.09" length="0.2025"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_1" type="revolute"><parent link="iiwa_link_0"/><child link="iiwa_link_1"/><origin xyz="0 0 0.1575" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" velocity="1.48353" effort="320"/></joint>
+  <link name="iiwa_link_2">
+    <inertial><origin xyz="0.0003 0.059 0.042"/><mass value="6.35"/><inertia ixx="0.0305" ixy="0" ixz="0" iyy="0.0304" iyz="0" izz="0.011"/></inertial>
+    <visual><origin xyz="0 0.10225 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.08" length="0.2045"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0.10225 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.08" length="0.2045"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_2" type="revolute"><parent link="iiwa_link_1"/><child link="iiwa_link_2"/><origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.094395" upper="2.094395" velocity="1.48353" effort="320"/></joint>
+  <link name="iiwa_link_3">
+    <inertial><origin xyz="0 0.03 0.13"/><mass value="3.5"/><inertia ixx="0.025" ixy="0" ixz="0" iyy="0.0238" iyz="0" izz="0.0076"/></inertial>
+    <visual><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.2155"/></geometry><material name="kuka_orange"/></visual>
+    <collision><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.2155"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_3" type="revolute"><parent link="iiwa_link_2"/><child link="iiwa_link_3"/><origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" velocity="1.745329" effort="176"/></joint>
+  <link name="iiwa_link_4">
+    <inertial><origin xyz="0 0.067 0.034"/><mass value="3.5"/><inertia ixx="0.017" ixy="0" ixz="0" iyy="0.0164" iyz="0" izz="0.006"/></inertial>
+    <visual><origin xyz="0 0.09225 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.075" length="0.1845"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0.09225 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.075" length="0.1845"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_4" type="revolute"><parent link="iiwa_link_3"/><child link="iiwa_link_4"/><origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-2.094395" upper="2.094395" velocity="1.308997" effort="176"/></joint>
+  <link name="iiwa_link_5">
+    <inertial><origin xyz="0.0001 0.021 0.076"/><mass value="3.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.00449"/></inertial>
+    <visual><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.2155"/></geometry><material name="kuka_orange"/></visual>
+    <collision><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.2155"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_5" type="revolute"><parent link="iiwa_link_4"/><child link="iiwa_link_5"/><origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" velocity="2.268928" effort="110"/></joint>
+  <link name="iiwa_link_6">
+    <inertial><origin xyz="0 0.0006 0.0004"/><mass value="1.8"/><inertia ixx="0.0049" ixy="0" ixz="0" iyy="0.0047" iyz="0" izz="0.0036"/></inertial>
+    <visual><origin xyz="0 0.0405 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.065" length="0.081"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0.0405 0" rpy="1.5707963267948966 0 0"/><geometry><cylinder radius="0.065" length="0.081"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_6" type="revolute"><parent link="iiwa_link_5"/><child link="iiwa_link_6"/><origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-2.094395" upper="2.094395" velocity="2.356194490192345" effort="40"/></joint>
+  <link name="iiwa_link_7">
+    <inertial><origin xyz="0 0 0.02"/><mass value="1.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
+    <visual><origin xyz="0 0 0.0225" rpy="0 0 0"/><geometry><cylinder radius="0.05" length="0.045"/></geometry><material name="kuka_grey"/></visual>
+    <collision><origin xyz="0 0 0.0225" rpy="0 0 0"/><geometry><cylinder radius="0.05" length="0.045"/></geometry></collision>
+  </link>
+  <joint name="iiwa_joint_7" type="revolute"><parent link="iiwa_link_6"/><child link="iiwa_link_7"/><origin xyz="0 0.081 0" rpy="-1.5707963267948966 3.141592653589793 0"/><axis xyz="0 0 1"/><limit lower="-3.054326" upper="3.054326" velocity="2.356194490192345" effort="40"/></joint>
+  <link name="iiwa_flange"/>
+  <joint name="iiwa_flange_joint" type="fixed"><parent link="iiwa_link_7"/><child link="iiwa_flange"/><origin xyz="0 0 0.045" rpy="0 0 0"/></joint>
+  <link name="vg10_gripper">
+    <inertial><origin xyz="0 0 0.035"/><mass value="0.8"/><inertia ixx="0.0012" ixy="0" ixz="0" iyy="0.0012" iyz="0" izz="0.0015"/></inertial>
+    <visual><origin xyz="0 0 0.03"/><geometry><box size="0.10 0.10 0.06"/></geometry><material name="gripper_blue"/></visual>
+    <collision><origin xyz="0 0 0.03"/><geometry><box size="0.10 0.10 0.06"/></geometry></collision>
+    <visual><origin xyz="0 0 0.075"/><geometry><cylinder radius="0.02" length="0.03"/></geometry><material name="dark"/></visual>
+    <collision><origin xyz="0 0 0.075"/><geometry><cylinder radius="0.02" length="0.03"/></geometry></collision>
+  </link>
+  <joint name="vg10_joint" type="fixed"><parent link="iiwa_flange"/><child link="vg10_gripper"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
+  <link name="suction_cup"/>
+  <joint name="suction_cup_joint" type="fixed"><parent link="vg10_gripper"/><child link="suction_cup"/><origin xyz="0 0 0.09" rpy="0 0 0"/></joint>
+  <link name="camera_link">
+    <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/></inertial>
+    <visual><origin xyz="0 0 0"/><geometry><box size="0.09 0.025 0.025"/></geometry><material name="dark"/></visual>
+    <collision><origin xyz="0 0 0"/><geometry><box size="0.09 0.025 0.025"/></geometry></collision>
+  </link>
+  <joint name="camera_joint" type="fixed"><parent link="iiwa_flange"/><child link="camera_link"/><origin xyz="0 0.075 0.03" rpy="0 0 0"/></joint>
+  <link name="camera_optical_frame"/>
+  <joint name="camera_optical_joint" type="fixed"><parent link="camera_link"/><child link="camera_optical_frame"/><origin xyz="0 0 0.0125" rpy="0 0 0"/></joint>
+</robot>
