@@ -1,4 +1,21 @@
-# evb_planning: sources are added as the module grows.
-add_library(evb_planning INTERFACE)
-target_include_directories(evb_planning INTERFACE ${CMAKE_SOURCE_DIR})
-target_link_libraries(evb_planning INTERFACE evb_sim)
+# evb_planning: navigation and arm planning. Two source blocks, one per owner; append to yours only.
+# The module's exception type is PlanningError (planning/planning_error.h).
+add_library(evb_planning STATIC)
+
+# Arm planning (kinematics, FCL collision model, OMPL planner, timing, grasp/place).
+target_sources(evb_planning PRIVATE
+  arm_types.cpp
+  kinematics.cpp
+)
+
+# Navigation (occupancy map, costmap, A*, elastic band, path tracker, AMCL, navigator).
+target_sources(evb_planning PRIVATE
+)
+
+evb_warnings(evb_planning)
+target_include_directories(evb_planning PUBLIC ${CMAKE_SOURCE_DIR})
+# OMPL and FCL stay private: no public header of planning/ includes them.
+target_include_directories(evb_planning SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(evb_planning
+  PUBLIC evb_sim Eigen3::Eigen
+  PRIVATE ${OMPL_LIBRARIES} fcl ${urdfdom_LIBRARIES} nlohmann_json::nlohmann_json spdlog::spdlog)
