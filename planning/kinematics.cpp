@@ -243,43 +243,77 @@ bool Kinematics::solveFromSeed(const Eigen::Isometry3d& X_BT, const ArmConfig& s
   // Stay a hair inside the limits so that a solution is never rejected by a later bound check.
   const ArmConfig lower = limits_.lower_rad.array() + 1e-6;
   const ArmConfig upper = limits_.upper_rad.array() - 1e-6;
-  q = seed.cwiseMax(lower).cwiseMin(upper);
   const Eigen::Vector3d z_target = X_BT.linear().col(2);
-  const double lambda2 = options.damping * options.damping;
-  for (int it = 0; it <= options.max_iterations; ++it) {
-    const Eigen::Isometry3d X = linkPose(q, link);
-    Eigen::Matrix<double, 6, 1> e;
+  // Rotation errors are weighted like a displacement at this radius (m per rad).
+  constexpr double kRotWeight = 0.3;
+
+  // Task error e (weighted, rotation rows first) and its Jacobian at q.
+  const auto evaluate = [&](const ArmConfig& qe, Eigen::Matrix<double, 6, 1>& e,
+                            Eigen::Matrix<double, 6, kArmDof>* J, double& perr, double& rerr) {
+    const Eigen::Isometry3d X = linkPose(qe, link);
     e.tail<3>() = X_BT.translation() - X.translation();
-    Eigen::Matrix<double, 6, kArmDof> J = jacobian(q, link);
+    perr = e.tail<3>().norm();
+    const Eigen::Vector3d z = X.linear().col(2);
     if (options.free_axis_rotation) {
-      const Eigen::Vector3d z = X.linear().col(2);
       e.head<3>() = z.cross(z_target);
-      rot_err = angleBetween(z, z_target);
-      // The rotation about the tool axis is free: drop that component from the task.
-      const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - z * z.transpose();
-      J.topRows<3>() = P * J.topRows<3>();
+      rerr = angleBetween(z, z_target);
+      if (rerr > M_PI / 2) e.head<3>() = e.head<3>().normalized();  // far side: full-speed turn
     } else {
       const Eigen::AngleAxisd aa(X_BT.linear() * X.linear().transpose());
       e.head<3>() = aa.angle() * aa.axis();
-      rot_err = std::abs(aa.angle());
+      rerr = std::abs(aa.angle());
     }
-    pos_err = e.tail<3>().norm();
+    e.head<3>() *= kRotWeight;
+    if (J) {
+      *J = jacobian(qe, link);
+      // With a round cup the rotation about the tool axis is free: drop it from the task.
+      if (options.free_axis_rotation)
+        J->topRows<3>() = (Eigen::Matrix3d::Identity() - z * z.transpose()) * J->topRows<3>();
+      J->topRows<3>() *= kRotWeight;
+    }
+  };
+
+  q = seed.cwiseMax(lower).cwiseMin(upper);
+  Eigen::Matrix<double, 6, 1> e;
+  Eigen::Matrix<double, 6, kArmDof> J;
+  evaluate(q, e, &J, pos_err, rot_err);
+  double cost = e.squaredNorm();
+  double lambda = options.damping * options.damping;
+  for (int it = 0; it < options.max_iterations; ++it) {
     if (pos_err < options.position_tolerance_m && rot_err < options.orientation_tolerance_rad)
       return true;
-    if (it == options.max_iterations) break;
-    const Eigen::Matrix<double, 6, 6> JJt =
-        J * J.transpose() + lambda2 * Eigen::Matrix<double, 6, 6>::Identity();
-    const Eigen::Matrix<double, kArmDof, 6> J_pinv =
-        J.transpose() * JJt.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
-    ArmConfig dq = J_pinv * e;
-    const Eigen::Matrix<double, kArmDof, kArmDof> N =
-        Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - J_pinv * J;
-    dq += N * (options.nullspace_gain * (q_ref - q));
-    const double max_step = dq.cwiseAbs().maxCoeff();
-    if (max_step > 0.4) dq *= 0.4 / max_step;
-    q = (q + dq).cwiseMax(lower).cwiseMin(upper);
+    // Levenberg-Marquardt: damped Gauss-Newton step, damping adapted to the progress made.
+    const Eigen::Matrix<double, kArmDof, kArmDof> JtJ = J.transpose() * J;
+    const ArmConfig g = J.transpose() * e;
+    bool improved = false;
+    for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
+      Eigen::Matrix<double, kArmDof, kArmDof> A = JtJ;
+      A.diagonal().array() += lambda;
+      ArmConfig dq = A.ldlt().solve(g);
+      // A gentle pull towards the reference in the (approximate) null space of the task.
+      const Eigen::Matrix<double, kArmDof, kArmDof> N =
+          Eigen::Matrix<double, kArmDof, kArmDof>::Identity() - A.ldlt().solve(JtJ);
+      dq += N * (options.nullspace_gain * (q_ref - q));
+      const double max_step = dq.cwiseAbs().maxCoeff();
+      if (max_step > 0.5) dq *= 0.5 / max_step;
+      const ArmConfig q_new = (q + dq).cwiseMax(lower).cwiseMin(upper);
+      Eigen::Matrix<double, 6, 1> e_new;
+      double perr = 0.0, rerr = 0.0;
+      evaluate(q_new, e_new, nullptr, perr, rerr);
+      const double cost_new = e_new.squaredNorm();
+      if (cost_new < cost) {
+        q = q_new;
+        cost = cost_new;
+        lambda = std::max(lambda * 0.3, 1e-8);
+        improved = true;
+      } else {
+        lambda *= 10.0;
+      }
+    }
+    if (!improved) return false;  // stuck in a local minimum (often at a joint limit)
+    evaluate(q, e, &J, pos_err, rot_err);
   }
-  return false;
+  return pos_err < options.position_tolerance_m && rot_err < options.orientation_tolerance_rad;
 }
 
 IkResult Kinematics::solveIk(const Eigen::Isometry3d& X_BT, const ArmConfig& q_ref,
