@@ -5,3 +5,14 @@ add_library(evb_sim STATIC
 evb_warnings(evb_sim)
 target_include_directories(evb_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evb_sim PUBLIC Eigen3::Eigen)
+
+# --- simulated sensors (issue 5): Embree mirror, RGB-D camera, lasers, occupancy map, PNG/PGM IO.
+# Embree and OpenCV stay private to evb_sim (no public header includes them).
+target_sources(evb_sim PRIVATE
+  embree_scene.cpp
+  rgbd_camera.cpp
+  laser_scanner.cpp
+  sensors.cpp
+)
+target_link_libraries(evb_sim PRIVATE embree opencv_core opencv_imgproc opencv_imgcodecs
+                      spdlog::spdlog Threads::Threads)

@@ -1,3 +1,8 @@
 evb_add_test_suite(evb_sim_tests unit
   SOURCES types_test.cpp
   LIBS evb_sim)
+
+# --- simulated sensors (issue 5)
+evb_add_test_suite(evb_sensors_tests unit
+  SOURCES camera_render_test.cpp
+  LIBS evb_sim)
