@@ -10,7 +10,17 @@ target_sources(evb_planning PRIVATE
 
 # Navigation (occupancy map, costmap, A*, elastic band, path tracker, AMCL, navigator).
 target_sources(evb_planning PRIVATE
+  nav_types.cpp
+  occupancy_map.cpp
+  costmap.cpp
+  astar.cpp
+  elastic_band.cpp
+  path_tracker.cpp
+  amcl.cpp
+  navigator.cpp
 )
+# Navigation uses OpenCV's exact distance transform (costmap inflation, AMCL likelihood field).
+target_link_libraries(evb_planning PRIVATE opencv_imgproc opencv_core)
 
 evb_warnings(evb_planning)
 target_include_directories(evb_planning PUBLIC ${CMAKE_SOURCE_DIR})

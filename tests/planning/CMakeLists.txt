@@ -3,3 +3,12 @@ evb_add_test_suite(evb_planning_arm_tests unit
   SOURCES
     kinematics_test.cpp
   LIBS evb_planning)
+
+# Navigation: costmap, A*, elastic band, AMCL and the navigator on a test-only 2D workstation
+# (tests/planning/nav_sim.*: rasterised map, analytic laser ray-caster, kinematic base).
+evb_add_test_suite(evb_nav_tests unit
+  SOURCES
+    nav_sim.cpp
+    costmap_test.cpp
+    astar_test.cpp
+  LIBS evb_planning)

@@ -1,0 +1,197 @@
+// AMCL: omni odometry motion model, likelihood-field sensor model, ESS-triggered low-variance
+// resampling.
+#include "planning/amcl.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace evb::planning {
+namespace {
+
+sim::Pose2 relative(const sim::Pose2& from, const sim::Pose2& to) {
+  const double c = std::cos(from.yaw), s = std::sin(from.yaw);
+  const double dx = to.x - from.x, dy = to.y - from.y;
+  return {c * dx + s * dy, -s * dx + c * dy, wrapAngle(to.yaw - from.yaw)};
+}
+
+sim::Pose2 compose(const sim::Pose2& a, const sim::Pose2& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrapAngle(a.yaw + b.yaw)};
+}
+
+}  // namespace
+
+Amcl::Amcl(std::shared_ptr<const OccupancyMap> map, AmclConfig config)
+    : map_(std::move(map)), config_(config), rng_(config.seed) {
+  // Likelihood field, precomputed once: distance from the cell to the nearest occupied cell's
+  // boundary (half a cell less than to its centre), Gaussian hit model plus a uniform floor.
+  const auto& dist = map_->distanceField();
+  const double half = 0.5 * map_->resolution();
+  const double s2 = 2.0 * config_.sigma_hit_m * config_.sigma_hit_m;
+  log_likelihood_.resize(dist.size());
+  for (std::size_t i = 0; i < dist.size(); ++i) {
+    const double d = std::clamp(dist[i] - half, 0.0, config_.likelihood_max_dist_m);
+    log_likelihood_[i] =
+        static_cast<float>(std::log(config_.z_hit * std::exp(-d * d / s2) + config_.z_rand));
+  }
+  log_out_of_map_ = static_cast<float>(std::log(config_.z_rand));
+  log_best_ = static_cast<float>(std::log(config_.z_hit + config_.z_rand));
+}
+
+void Amcl::initialize(const sim::Pose2& mean, double sigma_xy_m, double sigma_yaw_rad) {
+  const int n = std::max(1, config_.num_particles);
+  particles_.assign(n, {});
+  std::normal_distribution<double> nxy(0.0, sigma_xy_m), nyaw(0.0, sigma_yaw_rad);
+  for (auto& p : particles_) {
+    p.pose = {mean.x + nxy(rng_), mean.y + nxy(rng_), wrapAngle(mean.yaw + nyaw(rng_))};
+    p.weight = 1.0 / n;
+  }
+  initialized_ = true;
+  have_odom_ref_ = false;
+  computeEstimate();
+}
+
+double Amcl::logLikelihoodAt(double x, double y) const {
+  const double inv = 1.0 / map_->resolution();
+  const int ix = static_cast<int>(std::floor((x - map_->originX()) * inv));
+  const int iy = static_cast<int>(std::floor((y - map_->originY()) * inv));
+  if (!map_->inBounds(ix, iy)) return log_out_of_map_;
+  return log_likelihood_[static_cast<std::size_t>(iy) * map_->width() + ix];
+}
+
+void Amcl::motionUpdate(const sim::Pose2& d) {
+  const double trans = std::hypot(d.x, d.y), rot = std::abs(d.yaw);
+  const double sigma_t =
+      std::max(config_.jitter_m, config_.trans_per_m * trans + config_.trans_per_rad * rot);
+  const double sigma_r =
+      std::max(config_.jitter_rad, config_.rot_per_rad * rot + config_.rot_per_m * trans);
+  std::normal_distribution<double> nt(0.0, sigma_t), nr(0.0, sigma_r);
+  for (auto& p : particles_) {
+    // Omni model: the odometry displacement in the body frame, each axis perturbed independently.
+    const sim::Pose2 noisy{d.x + nt(rng_), d.y + nt(rng_), d.yaw + nr(rng_)};
+    p.pose = compose(p.pose, noisy);
+  }
+}
+
+void Amcl::sensorUpdate(std::span<const sim::LaserScan> scans) {
+  // Subsample each scan's valid beams into base-frame endpoints.
+  beam_points_B_.clear();
+  for (const auto& scan : scans) {
+    const Eigen::Vector3d t = scan.X_BL.translation();
+    const double yaw_BL = std::atan2(scan.X_BL.linear()(1, 0), scan.X_BL.linear()(0, 0));
+    const int n = static_cast<int>(scan.ranges_m.size());
+    if (n == 0) continue;
+    const int step = std::max(1, n / std::max(1, config_.beams_per_scan));
+    for (int i = (n % step) / 2; i < n; i += step) {
+      const double r = scan.ranges_m[i];
+      if (!std::isfinite(r) || r < scan.range_min_m || r > scan.range_max_m ||
+          r > config_.max_range_m) {
+        continue;
+      }
+      const double a = yaw_BL + scan.angle_min_rad + i * scan.angle_increment_rad;
+      beam_points_B_.emplace_back(t.x() + r * std::cos(a), t.y() + r * std::sin(a));
+    }
+  }
+  if (beam_points_B_.empty()) return;
+  std::vector<double> logw(particles_.size());
+  double max_logw = -1e300;
+  for (std::size_t k = 0; k < particles_.size(); ++k) {
+    const sim::Pose2& q = particles_[k].pose;
+    const double c = std::cos(q.yaw), s = std::sin(q.yaw);
+    double sum = 0.0;
+    for (const auto& b : beam_points_B_) {
+      sum += logLikelihoodAt(q.x + c * b.x() - s * b.y(), q.y + s * b.x() + c * b.y());
+    }
+    logw[k] = config_.beam_weight * sum + std::log(std::max(particles_[k].weight, 1e-300));
+    max_logw = std::max(max_logw, logw[k]);
+  }
+  double total = 0.0;
+  for (std::size_t k = 0; k < particles_.size(); ++k) {
+    particles_[k].weight = std::exp(logw[k] - max_logw);
+    total += particles_[k].weight;
+  }
+  for (auto& p : particles_) p.weight /= total;
+}
+
+void Amcl::resampleLowVariance() {
+  const int n = static_cast<int>(particles_.size());
+  std::vector<Particle> out(n);
+  std::uniform_real_distribution<double> u(0.0, 1.0 / n);
+  const double r = u(rng_);
+  double c = particles_[0].weight;
+  int i = 0;
+  for (int m = 0; m < n; ++m) {
+    const double target = r + static_cast<double>(m) / n;
+    while (target > c && i < n - 1) c += particles_[++i].weight;
+    out[m].pose = particles_[i].pose;
+    out[m].weight = 1.0 / n;
+  }
+  particles_ = std::move(out);
+  ++resamples_;
+}
+
+void Amcl::computeEstimate() {
+  double sx = 0, sy = 0, sc = 0, ss = 0, wsum = 0;
+  for (const auto& p : particles_) {
+    sx += p.weight * p.pose.x;
+    sy += p.weight * p.pose.y;
+    sc += p.weight * std::cos(p.pose.yaw);
+    ss += p.weight * std::sin(p.pose.yaw);
+    wsum += p.weight;
+  }
+  if (wsum <= 0.0) return;
+  mean_ = {sx / wsum, sy / wsum, std::atan2(ss, sc)};
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : particles_) {
+    const Eigen::Vector3d e(p.pose.x - mean_.x, p.pose.y - mean_.y,
+                            wrapAngle(p.pose.yaw - mean_.yaw));
+    cov += p.weight / wsum * e * e.transpose();
+  }
+  covariance_ = cov;
+}
+
+bool Amcl::update(const sim::Pose2& odometry, std::span<const sim::LaserScan> scans, bool force) {
+  odom_latest_ = odometry;
+  if (!initialized_) return false;
+  if (!have_odom_ref_) {
+    odom_ref_ = odometry;
+    have_odom_ref_ = true;
+    if (!force) return false;
+  }
+  const sim::Pose2 delta = relative(odom_ref_, odometry);
+  const bool moved = std::hypot(delta.x, delta.y) >= config_.update_min_d_m ||
+                     std::abs(delta.yaw) >= config_.update_min_a_rad;
+  if (scans.empty() || !(moved || force)) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  motionUpdate(delta);
+  odom_ref_ = odometry;
+  sensorUpdate(scans);
+  double sum_w2 = 0.0;
+  for (const auto& p : particles_) sum_w2 += p.weight * p.weight;
+  const double n_eff = sum_w2 > 0.0 ? 1.0 / sum_w2 : 0.0;
+  computeEstimate();
+  if (n_eff < config_.resample_ess_fraction * static_cast<double>(particles_.size())) {
+    resampleLowVariance();
+  }
+  // Fit of the estimate: mean beam likelihood relative to a perfect hit.
+  if (!beam_points_B_.empty()) {
+    const double c = std::cos(mean_.yaw), s = std::sin(mean_.yaw);
+    double sum = 0.0;
+    for (const auto& b : beam_points_B_) {
+      sum += logLikelihoodAt(mean_.x + c * b.x() - s * b.y(), mean_.y + s * b.x() + c * b.y());
+    }
+    fit_quality_ = std::exp(sum / static_cast<double>(beam_points_B_.size()) - log_best_);
+  }
+  ++updates_;
+  last_update_ms_ =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return true;
+}
+
+sim::Pose2 Amcl::estimate() const {
+  if (!have_odom_ref_) return mean_;
+  return compose(mean_, relative(odom_ref_, odom_latest_));
+}
+
+}  // namespace evb::planning

@@ -1,0 +1,222 @@
+// The NavigateTo loop: localise, update the costmap, plan, deform the band, track, judge.
+#include "planning/navigator.h"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+namespace evb::planning {
+namespace {
+
+CostmapConfig withFootprint(CostmapConfig c, const Footprint& f) {
+  c.footprint = f;
+  return c;
+}
+
+std::shared_ptr<spdlog::logger> logger() {
+  static auto log = [] {
+    auto existing = spdlog::get("planning");
+    return existing ? existing : spdlog::default_logger();
+  }();
+  return log;
+}
+
+}  // namespace
+
+Navigator::Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig config)
+    : config_(config),
+      map_(map),
+      costmap_(map, withFootprint(config.costmap, config.robot.footprint)),
+      static_costmap_(map, withFootprint(config.costmap, config.robot.footprint)),
+      astar_(config.astar),
+      band_(config.band),
+      tracker_([&] {
+        PathTrackerConfig t = config.tracker;
+        t.limits = config.robot.limits;
+        t.xy_tolerance_m = config.xy_tolerance_m;
+        t.yaw_tolerance_rad = config.yaw_tolerance_rad;
+        return t;
+      }()),
+      amcl_(map, config.amcl) {}
+
+void Navigator::initializePose(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {
+  amcl_.initialize(pose, sigma_xy_m, sigma_yaw_rad);
+}
+
+void Navigator::start(const sim::Pose2& goal) {
+  goal_ = goal;
+  status_ = NavStatus::kRunning;
+  phase_ = Phase::kPlan;
+  reason_.clear();
+  global_path_.clear();
+  band_.clear();
+  blocked_since_s_ = -1.0;
+  progress_ref_m_ = 1e30;
+  progress_time_s_ = last_time_s_;
+  lost_since_s_ = -1.0;
+  first_plan_ = true;
+  stats_ = {};
+}
+
+void Navigator::cancel() {
+  if (status_ == NavStatus::kRunning) status_ = NavStatus::kIdle;
+  phase_ = Phase::kIdle;
+  band_.clear();
+}
+
+NavUpdate Navigator::finish(NavStatus status, const std::string& reason, double dt) {
+  status_ = status;
+  reason_ = reason;
+  phase_ = Phase::kDone;
+  NavUpdate out;
+  out.status = status;
+  out.reason = reason;
+  out.cmd_vel = tracker_.stop(dt);
+  if (status == NavStatus::kFailed) {
+    logger()->info("navigation to ({:.2f}, {:.2f}, {:.2f}) failed: {}", goal_.x, goal_.y, goal_.yaw,
+                   reason);
+  }
+  return out;
+}
+
+bool Navigator::plan(double time_s) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const sim::Pose2 start = amcl_.estimate();
+  PlanResult r = astar_.plan(costmap_, start, goal_);
+  stats_.last_plan_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ++stats_.global_plans;
+  if (!first_plan_) ++stats_.replans;
+  first_plan_ = false;
+  last_replan_s_ = time_s;
+  if (!r.ok) {
+    reason_ = r.reason;
+    return false;
+  }
+  global_path_ = std::move(r.path);
+  band_.setPath(global_path_, costmap_);
+  return true;
+}
+
+NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::LaserScan> scans,
+                            double time_s) {
+  const double dt = last_time_s_ < 0.0 ? 0.0 : std::max(0.0, time_s - last_time_s_);
+  last_time_s_ = time_s;
+  // New scans only (the caller may pass the same scans on several ticks).
+  std::vector<sim::LaserScan> fresh;
+  for (const auto& s : scans) {
+    auto it = last_scan_time_.find(s.frame);
+    if (it != last_scan_time_.end() && s.time_s <= it->second) continue;
+    last_scan_time_[s.frame] = s.time_s;
+    fresh.push_back(s);
+  }
+  // Localise, then update the costmap at the new estimate.
+  amcl_.update(odometry, fresh);
+  const sim::Pose2 est = amcl_.estimate();
+  if (!fresh.empty() && amcl_.initialized()) costmap_.updateFromScans(est, fresh);
+
+  NavUpdate out;
+  out.status = status_;
+  if (phase_ == Phase::kIdle || phase_ == Phase::kDone) {
+    out.cmd_vel = tracker_.stop(dt);
+    out.reason = reason_;
+    return out;
+  }
+  if (!amcl_.initialized()) return finish(NavStatus::kFailed, "not_localised", dt);
+
+  // Localisation health.
+  const Eigen::Matrix3d cov = amcl_.covariance();
+  const double std_xy = std::sqrt(std::max(0.0, cov(0, 0) + cov(1, 1)));
+  if (std_xy > config_.lost_std_m || amcl_.fitQuality() < config_.lost_fit_quality) {
+    if (lost_since_s_ < 0.0) lost_since_s_ = time_s;
+    if (time_s - lost_since_s_ >= config_.lost_time_s) {
+      return finish(NavStatus::kFailed, "localisation_lost", dt);
+    }
+  } else {
+    lost_since_s_ = -1.0;
+  }
+
+  // Goal reached on the estimate (and stopped)?
+  const double d_goal = std::hypot(goal_.x - est.x, goal_.y - est.y);
+  const double yaw_err = std::abs(wrapAngle(goal_.yaw - est.yaw));
+  const BaseTwist& last = tracker_.lastCommand();
+  if (d_goal <= config_.xy_tolerance_m && yaw_err <= config_.yaw_tolerance_rad &&
+      std::hypot(last.vx, last.vy) <= config_.tracker.settle_speed_mps &&
+      std::abs(last.wz) <= 0.05) {
+    return finish(NavStatus::kSucceeded, "", dt);
+  }
+
+  if (phase_ == Phase::kPlan) {
+    if (plan(time_s)) {
+      phase_ = Phase::kTrack;
+      if (progress_ref_m_ > 1e29) {
+        progress_ref_m_ = pathLength(global_path_);
+        progress_time_s_ = time_s;
+      }
+    } else {
+      // Distinguish "no path at all" (static map) from "blocked" (by what the lasers see).
+      const std::string why = reason_;
+      if (why == "start_out_of_map" || why == "goal_out_of_map") {
+        return finish(NavStatus::kFailed, why, dt);
+      }
+      PlanResult s = astar_.plan(static_costmap_, est, goal_);
+      if (!s.ok)
+        return finish(NavStatus::kFailed, s.reason == "goal_in_collision" ? s.reason : "no_path",
+                      dt);
+      phase_ = Phase::kBlocked;
+      if (blocked_since_s_ < 0.0) blocked_since_s_ = time_s;
+      reason_ = "blocked";
+    }
+  }
+  if (phase_ == Phase::kBlocked) {
+    stats_.time_blocked_s += dt;
+    if (time_s - blocked_since_s_ >= config_.blocked_timeout_s) {
+      return finish(NavStatus::kFailed, "blocked", dt);
+    }
+    if (time_s - last_replan_s_ >= config_.replan_interval_s && plan(time_s)) {
+      phase_ = Phase::kTrack;
+      blocked_since_s_ = -1.0;
+      reason_.clear();
+    } else {
+      out.status = NavStatus::kRunning;
+      out.cmd_vel = tracker_.stop(dt);
+      return out;
+    }
+  }
+
+  // Track: deform the band against the latest costmap; replan if it broke.
+  const auto t0 = std::chrono::steady_clock::now();
+  bool band_ok = band_.update(costmap_, est);
+  stats_.max_band_ms = std::max(
+      stats_.max_band_ms,
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  if (!band_ok) {
+    ++stats_.band_breaks;
+    logger()->debug("band broken ({}), replanning", band_.brokenReason());
+    if (!plan(time_s) || !band_.update(costmap_, est)) {
+      phase_ = Phase::kBlocked;
+      if (blocked_since_s_ < 0.0) blocked_since_s_ = time_s;
+      reason_ = "blocked";
+      out.status = NavStatus::kRunning;
+      out.cmd_vel = tracker_.stop(dt);
+      return out;
+    }
+  }
+  // Progress watchdog: oscillating or creeping for a whole timeout counts as blocked.
+  const double remaining = band_.length();
+  if (remaining < progress_ref_m_ - config_.progress_epsilon_m) {
+    progress_ref_m_ = remaining;
+    progress_time_s_ = time_s;
+  } else if (time_s - progress_time_s_ >= config_.blocked_timeout_s && d_goal > 0.5) {
+    return finish(NavStatus::kFailed, "blocked", dt);
+  }
+  const double clearance = costmap_.footprintClearance(est);
+  TrackerOutput t = tracker_.compute(band_.path(), est, clearance, dt);
+  out.status = NavStatus::kRunning;
+  out.cmd_vel = t.cmd;
+  return out;
+}
+
+}  // namespace evb::planning

@@ -1,0 +1,115 @@
+// Carrot-following holonomic tracker with speed, acceleration and clearance limits.
+#include "planning/path_tracker.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+
+namespace evb::planning {
+
+PathTracker::PathTracker(PathTrackerConfig config) : config_(config) {}
+
+void PathTracker::reset(const BaseTwist& current) { last_ = current; }
+
+BaseTwist PathTracker::limit(const BaseTwist& desired, double dt_s) {
+  const BaseLimits& L = config_.limits;
+  BaseTwist out = desired;
+  const double v = std::hypot(out.vx, out.vy);
+  if (v > L.max_linear_speed_mps) {
+    out.vx *= L.max_linear_speed_mps / v;
+    out.vy *= L.max_linear_speed_mps / v;
+  }
+  out.wz = std::clamp(out.wz, -L.max_angular_speed_radps, L.max_angular_speed_radps);
+  if (dt_s > 0.0) {
+    const double dvx = out.vx - last_.vx, dvy = out.vy - last_.vy;
+    const double dv = std::hypot(dvx, dvy), max_dv = L.max_linear_accel_mps2 * dt_s;
+    if (dv > max_dv) {
+      out.vx = last_.vx + dvx * max_dv / dv;
+      out.vy = last_.vy + dvy * max_dv / dv;
+    }
+    const double max_dw = L.max_angular_accel_radps2 * dt_s;
+    out.wz = std::clamp(out.wz, last_.wz - max_dw, last_.wz + max_dw);
+  }
+  last_ = out;
+  return out;
+}
+
+BaseTwist PathTracker::stop(double dt_s) { return limit({}, dt_s); }
+
+TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, double clearance_m,
+                                   double dt_s) {
+  TrackerOutput out;
+  if (band.empty()) {
+    out.cmd = stop(dt_s);
+    return out;
+  }
+  const BaseLimits& L = config_.limits;
+  const sim::Pose2& goal = band.back();
+  const Eigen::Vector2d p(robot.x, robot.y), g(goal.x, goal.y);
+  out.distance_to_goal_m = (g - p).norm();
+  out.yaw_error_rad = wrapAngle(goal.yaw - robot.yaw);
+  const double speed_now = std::hypot(last_.vx, last_.vy);
+  if (out.distance_to_goal_m <= config_.xy_tolerance_m &&
+      std::abs(out.yaw_error_rad) <= config_.yaw_tolerance_rad) {
+    out.cmd = stop(dt_s);
+    out.goal_reached = speed_now <= config_.settle_speed_mps;
+    return out;
+  }
+
+  // Remaining arc length along the band (the band starts at the robot).
+  double remaining = 0.0;
+  for (std::size_t i = 1; i < band.size(); ++i) {
+    remaining += std::hypot(band[i].x - band[i - 1].x, band[i].y - band[i - 1].y);
+  }
+  remaining = std::max(remaining, out.distance_to_goal_m);
+
+  // Carrot: the band point lookahead_m ahead (arc length), or the goal in the final approach.
+  Eigen::Vector2d carrot = g;
+  double carrot_yaw = goal.yaw;
+  if (remaining > config_.final_approach_m) {
+    double s = 0.0;
+    for (std::size_t i = 1; i < band.size(); ++i) {
+      const Eigen::Vector2d a(band[i - 1].x, band[i - 1].y), b(band[i].x, band[i].y);
+      const double seg = (b - a).norm();
+      if (s + seg >= config_.lookahead_m && seg > 1e-9) {
+        const double t = (config_.lookahead_m - s) / seg;
+        carrot = a + t * (b - a);
+        carrot_yaw = band[i - 1].yaw + t * wrapAngle(band[i].yaw - band[i - 1].yaw);
+        break;
+      }
+      s += seg;
+    }
+  }
+
+  // Speed: limit, braking distance, final approach gain, obstacle clearance, and rotation
+  // coupling (the base should not outrun its yaw profile).
+  const double decel = config_.decel_fraction * L.max_linear_accel_mps2;
+  double v = L.max_linear_speed_mps;
+  v = std::min(v, std::sqrt(2.0 * decel * remaining));
+  v = std::min(v, config_.position_gain * remaining);
+  const double c_lo = config_.stop_clearance_m, c_hi = config_.slow_clearance_m;
+  const double slow = std::clamp((clearance_m - c_lo) / (c_hi - c_lo), 0.0, 1.0);
+  v = std::min(v, L.max_linear_speed_mps *
+                      (config_.min_slow_factor + (1.0 - config_.min_slow_factor) * slow));
+  const double yaw_err = wrapAngle(carrot_yaw - robot.yaw);
+  const Eigen::Vector2d to_carrot = carrot - p;
+  const double d_carrot = to_carrot.norm();
+  if (std::abs(yaw_err) > 0.02 && remaining > config_.final_approach_m) {
+    v = std::min(v, std::max(0.05, d_carrot * L.max_angular_speed_radps / std::abs(yaw_err)));
+  }
+  Eigen::Vector2d v_W = Eigen::Vector2d::Zero();
+  if (d_carrot > 1e-6) v_W = to_carrot / d_carrot * std::min(v, d_carrot / std::max(dt_s, 1e-3));
+
+  // Yaw rate: proportional, bounded so it can still stop at the target yaw.
+  const double alpha = config_.decel_fraction * L.max_angular_accel_radps2;
+  double wz = config_.yaw_gain * yaw_err;
+  const double w_brake = std::sqrt(2.0 * alpha * std::abs(yaw_err));
+  wz = std::clamp(wz, -w_brake, w_brake);
+
+  const double c = std::cos(robot.yaw), s = std::sin(robot.yaw);
+  BaseTwist desired{c * v_W.x() + s * v_W.y(), -s * v_W.x() + c * v_W.y(), wz};
+  out.cmd = limit(desired, dt_s);
+  return out;
+}
+
+}  // namespace evb::planning

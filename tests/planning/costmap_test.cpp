@@ -1,0 +1,98 @@
+// Costmap: static layer, laser marking/clearing, inflation and the exact rectangle footprint test.
+#include "planning/costmap.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "tests/planning/nav_sim.h"
+
+namespace evb::planning {
+namespace {
+
+using testing::Circle2;
+
+// Brute force: is any lethal cell centre strictly inside the rectangle?
+bool bruteCollides(const Costmap& cm, const sim::Pose2& p) {
+  const Footprint f = cm.config().footprint;
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  for (int iy = 0; iy < cm.height(); ++iy) {
+    for (int ix = 0; ix < cm.width(); ++ix) {
+      if (!cm.lethal(ix, iy)) continue;
+      const Eigen::Vector2d q = cm.cellCenter(ix, iy);
+      const double bx = c * (q.x() - p.x) + s * (q.y() - p.y),
+                   by = -s * (q.x() - p.x) + c * (q.y() - p.y);
+      const double pad = cm.config().footprint_padding_m;
+      if (std::abs(bx) <= 0.5 * f.length_m + pad && std::abs(by) <= 0.5 * f.width_m + pad)
+        return true;
+    }
+  }
+  return false;
+}
+
+TEST(CostmapTest, StaticLayerIsLethalAndInflationDecaysWithDistance) {
+  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  Costmap cm(map);
+  // Table centre lethal; inscribed band next to it; cost falls off with distance; far away free.
+  const Cell table = cm.worldToCell(0.0, 0.0);
+  EXPECT_EQ(cm.cost(table.ix, table.iy), Costmap::kLethal);
+  EXPECT_EQ(cm.costAt(0.0, 0.6 + 0.2), Costmap::kInscribed);
+  const int c1 = cm.costAt(0.0, 0.6 + 0.4), c2 = cm.costAt(0.0, 0.6 + 0.7);
+  EXPECT_GT(c1, c2);
+  EXPECT_GT(c2, 0);
+  EXPECT_EQ(cm.costAt(-3.5, 2.5), Costmap::kFree);
+  // Distances are to cell centres: the table's top row of cells is centred at y = 0.575.
+  EXPECT_NEAR(cm.distanceAt(0.0, 1.6), 1.025, 1e-3);
+}
+
+TEST(CostmapTest, FootprintTestMatchesBruteForceOnRandomPoses) {
+  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  Costmap cm(map);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(-4.5, 4.5), uy(-3.5, 3.5), ua(-M_PI, M_PI);
+  int collisions = 0;
+  for (int i = 0; i < 400; ++i) {
+    const sim::Pose2 p{ux(rng), uy(rng), ua(rng)};
+    const bool expect = bruteCollides(cm, p);
+    ASSERT_EQ(cm.footprintCollides(p), expect) << p.x << " " << p.y << " " << p.yaw;
+    collisions += expect;
+  }
+  EXPECT_GT(collisions, 40);
+  EXPECT_LT(collisions, 360);
+  // The view point fits (0.10 m from the table), turned across the aisle it would not.
+  testing::WorkstationPoses poses;
+  EXPECT_FALSE(cm.footprintCollides(poses.view_top));
+  EXPECT_FALSE(cm.footprintCollides(poses.bin_top_right));
+  EXPECT_TRUE(cm.footprintCollides({poses.bin_top_right.x, poses.bin_top_right.y, M_PI / 2}));
+}
+
+TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
+  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  Costmap cm(map);
+  testing::Scene2 scene = testing::workstationScene();
+  scene.circles.push_back({-2.0, -3.0, 0.25});
+  testing::LaserSim lasers;
+  std::mt19937_64 rng(1);
+  const sim::Pose2 robot{-3.8, -3.0, 0.0};
+  auto scans = lasers.scan(scene, robot, 0.0, rng);
+  cm.updateFromScans(robot, scans);
+  // The obstacle's near face is marked, the static walls are not duplicated, free space stays free.
+  const Cell face = cm.worldToCell(-2.25 + 0.01, -3.0);
+  EXPECT_TRUE(cm.obstacleMarked(face.ix, face.iy));
+  EXPECT_EQ(cm.costAt(-2.24, -3.0), Costmap::kLethal);
+  EXPECT_EQ(cm.costAt(-2.45, -3.0), Costmap::kInscribed);
+  EXPECT_LT(cm.costAt(-2.7, -3.0), Costmap::kInscribed);
+  int marked = 0;
+  for (auto v : cm.obstacleLayer()) marked += v;
+  EXPECT_GT(marked, 5);
+  EXPECT_LT(marked, 60);
+  // Remove it: the beams now pass through and clear the cells.
+  scene.circles.clear();
+  scans = lasers.scan(scene, robot, 0.1, rng);
+  cm.updateFromScans(robot, scans);
+  EXPECT_FALSE(cm.obstacleMarked(face.ix, face.iy));
+  EXPECT_LT(cm.costAt(-2.24, -3.0), Costmap::kInscribed);
+}
+
+}  // namespace
+}  // namespace evb::planning

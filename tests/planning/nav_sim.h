@@ -1,0 +1,88 @@
+// Test-only 2D simulation for the navigation suites and the benchmark: a workstation laid out per
+// LAYOUT.md as boxes and cylinders, its rasterised occupancy grid, an analytic laser ray-caster and
+// a kinematic holonomic base with acceleration limits and drifting odometry. Not the real World.
+#pragma once
+
+#include <random>
+#include <string>
+#include <vector>
+
+#include "planning/nav_types.h"
+#include "sim/types.h"
+
+namespace evb::planning::testing {
+
+/// An axis-aligned box footprint (centre, half extents) or a cylinder (centre, radius).
+struct Box2 {
+  double cx, cy, hx, hy;
+};
+struct Circle2 {
+  double cx, cy, r;
+};
+
+/// What the lasers and the map see, in W.
+struct Scene2 {
+  std::vector<Box2> boxes;
+  std::vector<Circle2> circles;
+  /// Distance along the unit ray from `o` to the first surface, or +inf.
+  double raycast(double ox, double oy, double dx, double dy) const;
+  /// True if the base rectangle at `pose` overlaps any shape.
+  bool collides(const sim::Pose2& pose, const Footprint& footprint) const;
+};
+
+/// The workstation of LAYOUT.md: walls (10 x 8 m room), table 2.0 x 1.2 m at the origin, KR500
+/// blocks 1 x 1 m 0.25 m beyond both table ends, four 0.6 x 0.4 m bins beyond the KR500s.
+Scene2 workstationScene();
+/// A straight corridor 1.0 m wide and 8 m long inside a closed room (for blockage tests).
+Scene2 corridorScene();
+
+/// Named base poses of the workstation (-y side toward the table, 0.10 m clearance).
+struct WorkstationPoses {
+  sim::Pose2 start{-3.8, -3.0, 0.0};
+  sim::Pose2 view_top{0.0, 1.015, 0.0};
+  sim::Pose2 view_bottom{0.0, -1.015, M_PI};
+  sim::Pose2 grasp_top_left{-0.6, 1.015, 0.0};
+  sim::Pose2 grasp_bottom_right{0.6, -1.015, M_PI};
+  sim::Pose2 bin_top_right{2.2, 1.185, M_PI};  // between the KR500 and the bin
+  sim::Pose2 bin_bottom_left{-2.2, -1.185, 0.0};
+  std::vector<sim::Pose2> all() const;
+};
+
+/// Rasterises the scene: a cell is occupied (100) if its square overlaps a shape, else free (0).
+sim::OccupancyGrid rasterize(const Scene2& scene, double resolution_m, double x0, double y0,
+                             double x1, double y1);
+
+/// The workstation (or corridor) rasterised at 0.05 m over the room plus its walls.
+sim::OccupancyGrid workstationGrid();
+sim::OccupancyGrid corridorGrid();
+
+/// The two S300 lasers of kmr_iiwa.json/URDF: 541 beams over 270 deg, noise sigma 0.01 m.
+struct LaserSim {
+  std::vector<sim::LaserScan> scan(const Scene2& scene, const sim::Pose2& X_WB_true, double time_s,
+                                   std::mt19937_64& rng) const;
+  int beams = 541;
+  double fov_rad = 270.0 * M_PI / 180.0;
+  double noise_sigma_m = 0.01;
+  double range_max_m = 29.0;
+};
+
+/// Kinematic holonomic base: body-frame velocity commands ramped within the acceleration limits,
+/// true pose integrated exactly, odometry with random-walk drift (kmr_iiwa.json odometry_noise).
+class KinematicBase {
+ public:
+  KinematicBase(const sim::Pose2& start, BaseLimits limits, std::uint64_t seed);
+  void step(const BaseTwist& cmd, double dt_s);
+  const sim::Pose2& truePose() const { return true_; }
+  const sim::Pose2& odometry() const { return odom_; }
+  const BaseTwist& velocity() const { return vel_; }
+
+  double linear_per_m = 0.01, angular_per_rad = 0.01, angular_per_m = 0.002;
+
+ private:
+  sim::Pose2 true_, odom_;
+  BaseTwist vel_;
+  BaseLimits limits_;
+  std::mt19937_64 rng_;
+};
+
+}  // namespace evb::planning::testing
