@@ -13,6 +13,9 @@ target_sources(evb_sim PRIVATE
   rgbd_camera.cpp
   laser_scanner.cpp
   sensors.cpp
+  occupancy_map_builder.cpp
+  occupancy_map_io.cpp
+  image_io.cpp
 )
 target_link_libraries(evb_sim PRIVATE embree opencv_core opencv_imgproc opencv_imgcodecs
                       spdlog::spdlog Threads::Threads)

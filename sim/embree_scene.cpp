@@ -97,7 +97,7 @@ LinearRgb toLinear(const Rgb& srgb) {
   return {srgbToLinear(srgb.r), srgbToLinear(srgb.g), srgbToLinear(srgb.b)};
 }
 
-EmbreeScene::EmbreeScene() {
+EmbreeScene::EmbreeScene(bool context_filter) {
   device_ = rtcNewDevice(nullptr);
   if (device_ == nullptr) {
     throw std::runtime_error("embree: rtcNewDevice failed (error " +
@@ -106,6 +106,7 @@ EmbreeScene::EmbreeScene() {
   rtcSetDeviceErrorFunction(device_, &deviceError, nullptr);
   static_scene_ = rtcNewScene(device_);
   rtcSetSceneBuildQuality(static_scene_, RTC_BUILD_QUALITY_HIGH);
+  if (context_filter) rtcSetSceneFlags(static_scene_, RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
   rtcCommitScene(static_scene_);
   for (RTCScene* top : {&top_all_, &top_no_robot_}) {
     *top = rtcNewScene(device_);

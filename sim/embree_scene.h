@@ -32,7 +32,9 @@ class EmbreeScene {
     LinearRgb color;
   };
 
-  EmbreeScene();
+  /// context_filter: let RTCIntersectContext::filter see every hit of staticScene() (used to
+  /// collect all crossings along a ray; off for the sensors, where it would cost speed).
+  explicit EmbreeScene(bool context_filter = false);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;

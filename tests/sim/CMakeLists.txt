@@ -4,5 +4,6 @@ evb_add_test_suite(evb_sim_tests unit
 
 # --- simulated sensors (issue 5)
 evb_add_test_suite(evb_sensors_tests unit
-  SOURCES camera_render_test.cpp
+  SOURCES camera_render_test.cpp laser_scan_test.cpp occupancy_map_test.cpp
+          occupancy_map_io_test.cpp sensors_image_io_test.cpp
   LIBS evb_sim)
