@@ -18,5 +18,6 @@ struct GlobalOptions {
 using Action = std::function<int()>;
 
 void addBenchCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 
 }  // namespace evb::server

@@ -1,0 +1,980 @@
+// The built-in nodes, with BehaviorTree.CPP 4.x semantics (tick order, halting, SKIPPED).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "bt/factory.h"
+#include "bt/node.h"
+
+namespace evb::bt {
+
+namespace {
+
+[[noreturn]] void idleChild(const TreeNode& node) {
+  throw BtError("node '" + node.name() + "' (" + node.registrationId() +
+                "): a child returned IDLE");
+}
+
+template <typename T>
+T requiredInput(const TreeNode& node, std::size_t index) {
+  Result<T> r = node.getInputAt<T>(index);
+  if (!r) throw BtError(r.error());
+  return *r;
+}
+
+std::int64_t msecToNs(std::uint64_t msec) { return static_cast<std::int64_t>(msec) * 1000000; }
+
+// ================================================================ controls
+
+class SequenceNode : public ControlNode {
+ public:
+  SequenceNode(const std::string& name, const NodeConfig& config, bool async = false)
+      : ControlNode(name, config), async_(async) {}
+
+ protected:
+  NodeStatus tick() override {
+    const std::size_t count = children_.size();
+    if (!isActive(status())) skipped_ = 0;
+    setStatus(NodeStatus::kRunning);
+    while (index_ < count) {
+      TreeNode* child = children_[index_];
+      const NodeStatus previous = child->status();
+      switch (child->executeTick()) {
+        case NodeStatus::kRunning:
+          return NodeStatus::kRunning;
+        case NodeStatus::kFailure:
+          resetChildren();
+          index_ = 0;
+          return NodeStatus::kFailure;
+        case NodeStatus::kSuccess:
+          ++index_;
+          if (async_ && previous == NodeStatus::kIdle && index_ < count) {
+            emitWakeUpSignal();
+            return NodeStatus::kRunning;
+          }
+          break;
+        case NodeStatus::kSkipped:
+          ++index_;
+          ++skipped_;
+          break;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    const bool all_skipped = skipped_ == count;
+    resetChildren();
+    index_ = 0;
+    skipped_ = 0;
+    return all_skipped ? NodeStatus::kSkipped : NodeStatus::kSuccess;
+  }
+  void halt() override {
+    index_ = 0;
+    skipped_ = 0;
+    ControlNode::halt();
+  }
+
+ private:
+  std::size_t index_ = 0;
+  std::size_t skipped_ = 0;
+  bool async_;
+};
+
+class SequenceWithMemoryNode : public ControlNode {
+ public:
+  using ControlNode::ControlNode;
+
+ protected:
+  NodeStatus tick() override {
+    const std::size_t count = children_.size();
+    if (!isActive(status())) skipped_ = 0;
+    setStatus(NodeStatus::kRunning);
+    while (index_ < count) {
+      TreeNode* child = children_[index_];
+      const NodeStatus previous = child->status();
+      switch (child->executeTick()) {
+        case NodeStatus::kRunning:
+          return NodeStatus::kRunning;
+        case NodeStatus::kFailure:
+          // The index is kept: the next tick resumes at the failed child.
+          for (std::size_t i = index_; i < count; ++i) haltChild(i);
+          return NodeStatus::kFailure;
+        case NodeStatus::kSuccess:
+          ++index_;
+          if (previous == NodeStatus::kIdle && index_ < count) {
+            emitWakeUpSignal();
+            return NodeStatus::kRunning;
+          }
+          break;
+        case NodeStatus::kSkipped:
+          ++index_;
+          ++skipped_;
+          break;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    const bool all_skipped = skipped_ == count;
+    resetChildren();
+    index_ = 0;
+    skipped_ = 0;
+    return all_skipped ? NodeStatus::kSkipped : NodeStatus::kSuccess;
+  }
+  // As in BehaviorTree.CPP, halting does not forget which child comes next.
+  void halt() override { ControlNode::halt(); }
+
+ private:
+  std::size_t index_ = 0;
+  std::size_t skipped_ = 0;
+};
+
+class FallbackNode : public ControlNode {
+ public:
+  using ControlNode::ControlNode;
+
+ protected:
+  NodeStatus tick() override {
+    const std::size_t count = children_.size();
+    if (!isActive(status())) skipped_ = 0;
+    setStatus(NodeStatus::kRunning);
+    while (index_ < count) {
+      switch (children_[index_]->executeTick()) {
+        case NodeStatus::kRunning:
+          return NodeStatus::kRunning;
+        case NodeStatus::kSuccess:
+          resetChildren();
+          index_ = 0;
+          return NodeStatus::kSuccess;
+        case NodeStatus::kFailure:
+          ++index_;
+          break;
+        case NodeStatus::kSkipped:
+          ++index_;
+          ++skipped_;
+          break;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    const bool all_skipped = skipped_ == count;
+    resetChildren();
+    index_ = 0;
+    skipped_ = 0;
+    return all_skipped ? NodeStatus::kSkipped : NodeStatus::kFailure;
+  }
+  void halt() override {
+    index_ = 0;
+    skipped_ = 0;
+    ControlNode::halt();
+  }
+
+ private:
+  std::size_t index_ = 0;
+  std::size_t skipped_ = 0;
+};
+
+// ReactiveSequence (sequence=true) and ReactiveFallback: every tick starts from the first child;
+// when a child is RUNNING all the others are halted.
+class ReactiveNode : public ControlNode {
+ public:
+  ReactiveNode(const std::string& name, const NodeConfig& config, bool sequence)
+      : ControlNode(name, config), sequence_(sequence) {}
+
+ protected:
+  NodeStatus tick() override {
+    bool all_skipped = true;
+    if (status() == NodeStatus::kIdle) running_child_ = -1;
+    setStatus(NodeStatus::kRunning);
+    const NodeStatus stop = sequence_ ? NodeStatus::kFailure : NodeStatus::kSuccess;
+    for (std::size_t i = 0; i < children_.size(); ++i) {
+      const NodeStatus child_status = children_[i]->executeTick();
+      all_skipped = all_skipped && child_status == NodeStatus::kSkipped;
+      switch (child_status) {
+        case NodeStatus::kRunning:
+          for (std::size_t j = 0; j < children_.size(); ++j) {
+            if (j != i) haltChild(j);
+          }
+          if (running_child_ == -1) running_child_ = static_cast<int>(i);
+          return NodeStatus::kRunning;
+        case NodeStatus::kSuccess:
+        case NodeStatus::kFailure:
+          if (child_status == stop) {
+            resetChildren();
+            return stop;
+          }
+          break;
+        case NodeStatus::kSkipped:
+          haltChild(i);
+          break;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    resetChildren();
+    if (all_skipped) return NodeStatus::kSkipped;
+    return sequence_ ? NodeStatus::kSuccess : NodeStatus::kFailure;
+  }
+  void halt() override {
+    running_child_ = -1;
+    ControlNode::halt();
+  }
+
+ private:
+  bool sequence_;
+  int running_child_ = -1;
+};
+
+class ParallelNode : public ControlNode {
+ public:
+  ParallelNode(const std::string& name, const NodeConfig& config) : ControlNode(name, config) {}
+  static PortsList providedPorts() {
+    return {InputPort<int>("success_count", -1,
+                           "number of children that need to succeed to trigger a SUCCESS"),
+            InputPort<int>("failure_count", 1,
+                           "number of children that need to fail to trigger a FAILURE")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    success_threshold_ = requiredInput<int>(*this, 0);
+    failure_threshold_ = requiredInput<int>(*this, 1);
+    const std::size_t count = children_.size();
+    if (completed_.size() != count) completed_.assign(count, 0);
+    const std::size_t required_success = threshold(success_threshold_);
+    const std::size_t required_failure = threshold(failure_threshold_);
+    if (count < required_success) {
+      throw BtError("Parallel '" + name() +
+                    "': fewer children than success_count, it can never succeed");
+    }
+    if (count < required_failure) {
+      throw BtError("Parallel '" + name() +
+                    "': fewer children than failure_count, it can never fail");
+    }
+    setStatus(NodeStatus::kRunning);
+    std::size_t skipped = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (completed_[i] == 0) {
+        switch (children_[i]->executeTick()) {
+          case NodeStatus::kSkipped:
+            ++skipped;
+            break;
+          case NodeStatus::kSuccess:
+            completed_[i] = 1;
+            ++success_count_;
+            break;
+          case NodeStatus::kFailure:
+            completed_[i] = 1;
+            ++failure_count_;
+            break;
+          case NodeStatus::kRunning:
+            break;
+          case NodeStatus::kIdle:
+            idleChild(*this);
+        }
+      }
+      if (success_count_ >= required_success ||
+          (success_threshold_ < 0 && success_count_ + skipped >= required_success)) {
+        clear();
+        resetChildren();
+        return NodeStatus::kSuccess;
+      }
+      if (count - failure_count_ < required_success || failure_count_ == required_failure) {
+        clear();
+        resetChildren();
+        return NodeStatus::kFailure;
+      }
+    }
+    return skipped == count ? NodeStatus::kSkipped : NodeStatus::kRunning;
+  }
+  void halt() override {
+    clear();
+    ControlNode::halt();
+  }
+
+ private:
+  // Negative thresholds count from the end: -1 = all children.
+  std::size_t threshold(int value) const {
+    if (value < 0) {
+      const int n = static_cast<int>(children_.size()) + value + 1;
+      return static_cast<std::size_t>(n > 0 ? n : 0);
+    }
+    return static_cast<std::size_t>(value);
+  }
+  void clear() {
+    std::fill(completed_.begin(), completed_.end(), 0);
+    success_count_ = 0;
+    failure_count_ = 0;
+  }
+  std::vector<std::uint8_t> completed_;
+  std::size_t success_count_ = 0;
+  std::size_t failure_count_ = 0;
+  int success_threshold_ = -1;
+  int failure_threshold_ = 1;
+};
+
+class ParallelAllNode : public ControlNode {
+ public:
+  ParallelAllNode(const std::string& name, const NodeConfig& config) : ControlNode(name, config) {}
+  static PortsList providedPorts() {
+    return {InputPort<int>("max_failures", 1,
+                           "If the number of children returning FAILURE exceeds this value, "
+                           "ParallelAll returns FAILURE")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    const int max_failures = requiredInput<int>(*this, 0);
+    const std::size_t count = children_.size();
+    if (completed_.size() != count) completed_.assign(count, 0);
+    std::size_t failure_threshold = 0;
+    if (max_failures < 0) {
+      const int n = static_cast<int>(count) + max_failures + 1;
+      failure_threshold = static_cast<std::size_t>(n > 0 ? n : 0);
+    } else {
+      failure_threshold = static_cast<std::size_t>(max_failures);
+    }
+    if (count < failure_threshold) {
+      throw BtError("ParallelAll '" + name() +
+                    "': fewer children than max_failures, it can never fail");
+    }
+    setStatus(NodeStatus::kRunning);
+    std::size_t skipped = 0;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (completed_[i] != 0) continue;
+      switch (children_[i]->executeTick()) {
+        case NodeStatus::kSuccess:
+          completed_[i] = 1;
+          ++completed_count_;
+          break;
+        case NodeStatus::kFailure:
+          completed_[i] = 1;
+          ++completed_count_;
+          ++failure_count_;
+          break;
+        case NodeStatus::kRunning:
+          break;
+        case NodeStatus::kSkipped:
+          ++skipped;
+          break;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    if (skipped == count) return NodeStatus::kSkipped;
+    if (skipped + completed_count_ >= count) {
+      resetChildren();
+      const NodeStatus result =
+          failure_count_ >= failure_threshold ? NodeStatus::kFailure : NodeStatus::kSuccess;
+      clear();
+      return result;
+    }
+    return NodeStatus::kRunning;
+  }
+  void halt() override {
+    clear();
+    ControlNode::halt();
+  }
+
+ private:
+  void clear() {
+    std::fill(completed_.begin(), completed_.end(), 0);
+    completed_count_ = 0;
+    failure_count_ = 0;
+  }
+  std::vector<std::uint8_t> completed_;
+  std::size_t completed_count_ = 0;
+  std::size_t failure_count_ = 0;
+};
+
+class IfThenElseNode : public ControlNode {
+ public:
+  using ControlNode::ControlNode;
+
+ protected:
+  NodeStatus tick() override {
+    const std::size_t count = children_.size();
+    if (count != 2 && count != 3) {
+      throw BtError("IfThenElse '" + name() + "' must have 2 or 3 children");
+    }
+    setStatus(NodeStatus::kRunning);
+    if (index_ == 0) {
+      const NodeStatus condition = children_[0]->executeTick();
+      if (condition == NodeStatus::kRunning) return condition;
+      if (condition == NodeStatus::kSuccess) {
+        index_ = 1;
+      } else if (condition == NodeStatus::kFailure) {
+        if (count == 3) {
+          index_ = 2;
+        } else {
+          return condition;
+        }
+      }
+    }
+    if (index_ > 0) {
+      const NodeStatus status = children_[index_]->executeTick();
+      if (status == NodeStatus::kRunning) return status;
+      resetChildren();
+      index_ = 0;
+      return status;
+    }
+    throw BtError("IfThenElse '" + name() + "': the condition returned " +
+                  std::string(toString(children_[0]->status())));
+  }
+  void halt() override {
+    index_ = 0;
+    ControlNode::halt();
+  }
+
+ private:
+  std::size_t index_ = 0;
+};
+
+class WhileDoElseNode : public ControlNode {
+ public:
+  using ControlNode::ControlNode;
+
+ protected:
+  NodeStatus tick() override {
+    const std::size_t count = children_.size();
+    if (count != 2 && count != 3) {
+      throw BtError("WhileDoElse '" + name() + "' must have 2 or 3 children");
+    }
+    setStatus(NodeStatus::kRunning);
+    const NodeStatus condition = children_[0]->executeTick();
+    if (condition == NodeStatus::kRunning) return condition;
+    NodeStatus status = NodeStatus::kIdle;
+    if (condition == NodeStatus::kSuccess) {
+      if (count == 3) haltChild(2);
+      status = children_[1]->executeTick();
+    } else if (condition == NodeStatus::kFailure) {
+      if (count == 3) {
+        haltChild(1);
+        status = children_[2]->executeTick();
+      } else {
+        status = NodeStatus::kFailure;
+      }
+    }
+    if (status == NodeStatus::kRunning) return status;
+    resetChildren();
+    return status;
+  }
+};
+
+// ================================================================ decorators
+
+class InverterNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+
+ protected:
+  NodeStatus tick() override {
+    setStatus(NodeStatus::kRunning);
+    switch (const NodeStatus s = child_->executeTick()) {
+      case NodeStatus::kSuccess:
+        resetChild();
+        return NodeStatus::kFailure;
+      case NodeStatus::kFailure:
+        resetChild();
+        return NodeStatus::kSuccess;
+      case NodeStatus::kRunning:
+      case NodeStatus::kSkipped:
+        return s;
+      case NodeStatus::kIdle:
+        idleChild(*this);
+    }
+    return status();
+  }
+};
+
+class ForceNode : public DecoratorNode {
+ public:
+  ForceNode(const std::string& name, const NodeConfig& config, NodeStatus forced)
+      : DecoratorNode(name, config), forced_(forced) {}
+
+ protected:
+  NodeStatus tick() override {
+    setStatus(NodeStatus::kRunning);
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) {
+      resetChild();
+      return forced_;
+    }
+    if (s == NodeStatus::kIdle) idleChild(*this);
+    return s;
+  }
+
+ private:
+  NodeStatus forced_;
+};
+
+class RepeatNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+  static PortsList providedPorts() {
+    return {InputPort<int>("num_cycles",
+                           "Repeat a successful child up to N times. Use -1 to create an infinite "
+                           "loop.")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    const int cycles = requiredInput<int>(*this, 0);
+    bool loop = count_ < cycles || cycles == -1;
+    setStatus(NodeStatus::kRunning);
+    while (loop) {
+      const NodeStatus previous = child_->status();
+      switch (child_->executeTick()) {
+        case NodeStatus::kSuccess:
+          ++count_;
+          loop = count_ < cycles || cycles == -1;
+          resetChild();
+          // Yield after a child that completed at once, so the loop stays interruptible.
+          if (previous == NodeStatus::kIdle && loop) {
+            emitWakeUpSignal();
+            return NodeStatus::kRunning;
+          }
+          break;
+        case NodeStatus::kFailure:
+          count_ = 0;
+          resetChild();
+          return NodeStatus::kFailure;
+        case NodeStatus::kRunning:
+          return NodeStatus::kRunning;
+        case NodeStatus::kSkipped:
+          resetChild();
+          return NodeStatus::kSkipped;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    count_ = 0;
+    return NodeStatus::kSuccess;
+  }
+  void halt() override {
+    count_ = 0;
+    DecoratorNode::halt();
+  }
+
+ private:
+  int count_ = 0;
+};
+
+class RetryNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+  static PortsList providedPorts() {
+    return {InputPort<int>("num_attempts",
+                           "Execute again a failing child up to N times. Use -1 to create an "
+                           "infinite loop.")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    int attempts = requiredInput<int>(*this, 0);
+    bool loop = count_ < attempts || attempts == -1;
+    setStatus(NodeStatus::kRunning);
+    while (loop) {
+      const NodeStatus previous = child_->status();
+      switch (child_->executeTick()) {
+        case NodeStatus::kSuccess:
+          count_ = 0;
+          resetChild();
+          return NodeStatus::kSuccess;
+        case NodeStatus::kFailure: {
+          ++count_;
+          // The child may have changed the number of attempts.
+          attempts = getInputAt<int>(0).value_or(attempts);
+          loop = count_ < attempts || attempts == -1;
+          resetChild();
+          if (previous == NodeStatus::kIdle && loop) {
+            emitWakeUpSignal();
+            return NodeStatus::kRunning;
+          }
+          break;
+        }
+        case NodeStatus::kRunning:
+          return NodeStatus::kRunning;
+        case NodeStatus::kSkipped:
+          resetChild();
+          return NodeStatus::kSkipped;
+        case NodeStatus::kIdle:
+          idleChild(*this);
+      }
+    }
+    count_ = 0;
+    return NodeStatus::kFailure;
+  }
+  void halt() override {
+    count_ = 0;
+    DecoratorNode::halt();
+  }
+
+ private:
+  int count_ = 0;
+};
+
+// Timeout: halts a child still RUNNING `msec` after the first tick (tree clock) and fails.
+class TimeoutNode : public DecoratorNode {
+ public:
+  TimeoutNode(const std::string& name, const NodeConfig& config) : DecoratorNode(name, config) {
+    context().timed_nodes.push_back(this);
+  }
+  static PortsList providedPorts() {
+    return {InputPort<unsigned>("msec",
+                                "After a certain amount of time, halt() the child if it is still "
+                                "running.")};
+  }
+  std::int64_t pendingDeadlineNs() const override {
+    return started_ && msec_ > 0 && child_->status() == NodeStatus::kRunning ? deadline_ns_ : -1;
+  }
+
+ protected:
+  NodeStatus tick() override {
+    msec_ = requiredInput<unsigned>(*this, 0);
+    if (!started_) {
+      started_ = true;
+      setStatus(NodeStatus::kRunning);
+      deadline_ns_ = nowNs() + msecToNs(msec_);
+    } else if (msec_ > 0 && nowNs() >= deadline_ns_ && child_->status() == NodeStatus::kRunning) {
+      resetChild();
+      started_ = false;
+      return NodeStatus::kFailure;
+    }
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) {
+      started_ = false;
+      resetChild();
+    }
+    return s;
+  }
+  void halt() override {
+    started_ = false;
+    DecoratorNode::halt();
+  }
+
+ private:
+  bool started_ = false;
+  unsigned msec_ = 0;
+  std::int64_t deadline_ns_ = 0;
+};
+
+// Delay: RUNNING for `delay_msec` of tree time, then ticks the child.
+class DelayNode : public DecoratorNode {
+ public:
+  DelayNode(const std::string& name, const NodeConfig& config) : DecoratorNode(name, config) {
+    context().timed_nodes.push_back(this);
+  }
+  static PortsList providedPorts() {
+    return {InputPort<unsigned>("delay_msec", "Tick the child after a few milliseconds")};
+  }
+  std::int64_t pendingDeadlineNs() const override {
+    return started_ && nowNs() < deadline_ns_ ? deadline_ns_ : -1;
+  }
+
+ protected:
+  NodeStatus tick() override {
+    if (!started_) {
+      const unsigned msec = requiredInput<unsigned>(*this, 0);
+      started_ = true;
+      setStatus(NodeStatus::kRunning);
+      deadline_ns_ = nowNs() + msecToNs(msec);
+      // The timer of a zero delay fires at once, which wakes the tree up.
+      if (msec == 0) emitWakeUpSignal();
+      return NodeStatus::kRunning;
+    }
+    if (nowNs() < deadline_ns_) return NodeStatus::kRunning;
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) {
+      started_ = false;
+      resetChild();
+    }
+    return s;
+  }
+  void halt() override {
+    started_ = false;
+    DecoratorNode::halt();
+  }
+
+ private:
+  bool started_ = false;
+  std::int64_t deadline_ns_ = 0;
+};
+
+class KeepRunningUntilFailureNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+
+ protected:
+  NodeStatus tick() override {
+    setStatus(NodeStatus::kRunning);
+    switch (child_->executeTick()) {
+      case NodeStatus::kFailure:
+        resetChild();
+        return NodeStatus::kFailure;
+      case NodeStatus::kSuccess:
+        resetChild();
+        return NodeStatus::kRunning;
+      case NodeStatus::kRunning:
+        return NodeStatus::kRunning;
+      default:
+        break;
+    }
+    return status();
+  }
+};
+
+class RunOnceNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+  static PortsList providedPorts() {
+    return {InputPort<bool>("then_skip", true,
+                            "If true, skip after the first execution, otherwise return the same "
+                            "NodeStatus returned once by the child.")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    const bool skip = getInputAt<bool>(0).value_or(true);
+    if (done_) return skip ? NodeStatus::kSkipped : returned_;
+    setStatus(NodeStatus::kRunning);
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) {
+      done_ = true;
+      returned_ = s;
+      resetChild();
+    }
+    return s;
+  }
+
+ private:
+  bool done_ = false;
+  NodeStatus returned_ = NodeStatus::kIdle;
+};
+
+class PreconditionNode : public DecoratorNode {
+ public:
+  PreconditionNode(const std::string& name, const NodeConfig& config)
+      : DecoratorNode(name, config), script_(Script::parse(requiredInput<std::string>(*this, 0))) {}
+  static PortsList providedPorts() {
+    return {
+        InputPort<std::string>("if"),
+        InputPort<NodeStatus>("else", NodeStatus::kFailure, "Return status if condition is false")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    const NodeStatus otherwise = requiredInput<NodeStatus>(*this, 1);
+    // The condition is checked only until the child starts running.
+    if (!child_running_) {
+      child_running_ = script_.evaluate(*config().blackboard, enums()).cast<bool>();
+    }
+    if (!child_running_) return otherwise;
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) {
+      resetChild();
+      child_running_ = false;
+    }
+    return s;
+  }
+  void halt() override {
+    child_running_ = false;
+    DecoratorNode::halt();
+  }
+
+ private:
+  Script script_;
+  bool child_running_ = false;
+};
+
+}  // namespace
+
+// SubTree: the root of an included <BehaviorTree>, with its own blackboard.
+class SubTreeNode : public DecoratorNode {
+ public:
+  using DecoratorNode::DecoratorNode;
+  NodeKind kind() const override { return NodeKind::kSubTree; }
+  static PortsList providedPorts() {
+    return {InputPort<bool>("_autoremap", false,
+                            "If true, all the ports with the same name will be remapped")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    if (status() == NodeStatus::kIdle) setStatus(NodeStatus::kRunning);
+    const NodeStatus s = child_->executeTick();
+    if (isCompleted(s)) resetChild();
+    return s;
+  }
+};
+
+namespace {
+
+// ================================================================ leaves
+
+class AlwaysNode : public SyncActionNode {
+ public:
+  AlwaysNode(const std::string& name, const NodeConfig& config, NodeStatus answer)
+      : SyncActionNode(name, config), answer_(answer) {}
+
+ protected:
+  NodeStatus tick() override { return answer_; }
+
+ private:
+  NodeStatus answer_;
+};
+
+class ScriptNode : public SyncActionNode {
+ public:
+  ScriptNode(const std::string& name, const NodeConfig& config)
+      : SyncActionNode(name, config),
+        script_(Script::parse(requiredInput<std::string>(*this, 0))) {}
+  static PortsList providedPorts() {
+    return {InputPort<std::string>("code", "Piece of code that can be parsed")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    script_.evaluate(*config().blackboard, enums());
+    return NodeStatus::kSuccess;
+  }
+
+ private:
+  Script script_;
+};
+
+class ScriptConditionNode : public ConditionNode {
+ public:
+  ScriptConditionNode(const std::string& name, const NodeConfig& config)
+      : ConditionNode(name, config), script_(Script::parse(requiredInput<std::string>(*this, 0))) {}
+  static PortsList providedPorts() {
+    return {InputPort<std::string>("code",
+                                   "Piece of code that can be parsed. Must return false or true")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    return script_.evaluate(*config().blackboard, enums()).cast<bool>() ? NodeStatus::kSuccess
+                                                                        : NodeStatus::kFailure;
+  }
+
+ private:
+  Script script_;
+};
+
+class SetBlackboardNode : public SyncActionNode {
+ public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() {
+    return {InputPort("value", "Value to be written into the output_key"),
+            BidirectionalPort("output_key",
+                              "Name of the blackboard entry where the value should be written")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    const std::string key = requiredInput<std::string>(*this, 1);
+    const PortBinding& value = config().ports[0];
+    Blackboard& bb = *config().blackboard;
+    Any out;
+    if (value.entry != nullptr) {
+      out = value.entry->value;  // "{other_key}": copy that entry
+    } else {
+      out = Any(value.raw);
+    }
+    if (out.empty()) return NodeStatus::kFailure;
+    Blackboard::Entry* dst = bb.createEntry(key);
+    // A text written into a typed entry is converted to that entry's type.
+    if (out.isString() && !dst->value.empty() && dst->value.isNumber()) {
+      Any converted;
+      if (dst->value.kind() == Any::Kind::kInt) {
+        converted = Any(detail::parseInt(*out.stringPtr()));
+      } else if (dst->value.kind() == Any::Kind::kDouble) {
+        converted = Any(detail::parseDouble(*out.stringPtr()));
+      } else {
+        converted = Any(detail::parseBool(*out.stringPtr()));
+      }
+      out = std::move(converted);
+    }
+    dst->value = std::move(out);
+    ++dst->sequence_id;
+    return NodeStatus::kSuccess;
+  }
+};
+
+class SleepNode : public StatefulActionNode {
+ public:
+  SleepNode(const std::string& name, const NodeConfig& config) : StatefulActionNode(name, config) {
+    context().timed_nodes.push_back(this);
+  }
+  static PortsList providedPorts() { return {InputPort<unsigned>("msec")}; }
+  std::int64_t pendingDeadlineNs() const override {
+    return status() == NodeStatus::kRunning ? deadline_ns_ : -1;
+  }
+
+ protected:
+  NodeStatus onStart() override {
+    const unsigned msec = requiredInput<unsigned>(*this, 0);
+    if (msec == 0) return NodeStatus::kSuccess;
+    deadline_ns_ = nowNs() + msecToNs(msec);
+    return NodeStatus::kRunning;
+  }
+  NodeStatus onRunning() override {
+    return nowNs() >= deadline_ns_ ? NodeStatus::kSuccess : NodeStatus::kRunning;
+  }
+  void onHalted() override {}
+
+ private:
+  std::int64_t deadline_ns_ = 0;
+};
+
+template <typename T, typename... Args>
+void add(Factory& factory, const std::string& id, NodeKind kind, std::string description,
+         Args... args) {
+  NodeManifest manifest;
+  manifest.id = id;
+  manifest.kind = kind;
+  if constexpr (detail::HasProvidedPorts<T>::value) manifest.ports = T::providedPorts();
+  manifest.description = std::move(description);
+  factory.registerBuilder(std::move(manifest),
+                          [args...](const std::string& name, const NodeConfig& config) {
+                            return std::unique_ptr<TreeNode>(new T(name, config, args...));
+                          });
+}
+
+}  // namespace
+
+void registerBuiltins(Factory& f) {
+  const NodeKind C = NodeKind::kControl, D = NodeKind::kDecorator, A = NodeKind::kAction,
+                 Q = NodeKind::kCondition;
+  add<SequenceNode>(f, "Sequence", C, "Ticks children in order until one fails", false);
+  add<SequenceNode>(f, "AsyncSequence", C, "Sequence that yields after each child", true);
+  add<SequenceWithMemoryNode>(f, "SequenceWithMemory", C,
+                              "Sequence that resumes at the failed child");
+  add<ReactiveNode>(f, "ReactiveSequence", C, "Sequence that re-checks earlier children", true);
+  add<FallbackNode>(f, "Fallback", C, "Ticks children in order until one succeeds");
+  add<ReactiveNode>(f, "ReactiveFallback", C, "Fallback that re-checks earlier children", false);
+  add<ParallelNode>(f, "Parallel", C, "Ticks all children; success/failure thresholds");
+  add<ParallelAllNode>(f, "ParallelAll", C, "Ticks all children until all complete");
+  add<IfThenElseNode>(f, "IfThenElse", C, "if child 1 then child 2 else child 3");
+  add<WhileDoElseNode>(f, "WhileDoElse", C, "reactive if/then/else");
+  add<InverterNode>(f, "Inverter", D, "Swaps SUCCESS and FAILURE");
+  add<ForceNode>(f, "ForceSuccess", D, "SUCCESS whatever the child answers", NodeStatus::kSuccess);
+  add<ForceNode>(f, "ForceFailure", D, "FAILURE whatever the child answers", NodeStatus::kFailure);
+  add<RepeatNode>(f, "Repeat", D, "Repeats a successful child");
+  add<RetryNode>(f, "RetryUntilSuccessful", D, "Retries a failing child");
+  add<TimeoutNode>(f, "Timeout", D, "Halts a child that runs too long (tree clock)");
+  add<DelayNode>(f, "Delay", D, "Ticks the child after a delay (tree clock)");
+  add<KeepRunningUntilFailureNode>(f, "KeepRunningUntilFailure", D,
+                                   "RUNNING while the child succeeds");
+  add<RunOnceNode>(f, "RunOnce", D, "Runs the child once");
+  add<PreconditionNode>(f, "Precondition", D, "Ticks the child if a script is true");
+  add<SubTreeNode>(f, "SubTree", NodeKind::kSubTree, "Includes another BehaviorTree");
+  add<AlwaysNode>(f, "AlwaysSuccess", A, "Returns SUCCESS", NodeStatus::kSuccess);
+  add<AlwaysNode>(f, "AlwaysFailure", A, "Returns FAILURE", NodeStatus::kFailure);
+  add<ScriptNode>(f, "Script", A, "Runs a script");
+  add<ScriptConditionNode>(f, "ScriptCondition", Q, "SUCCESS if a script is true");
+  add<SetBlackboardNode>(f, "SetBlackboard", A, "Writes a value into the blackboard");
+  add<SleepNode>(f, "Sleep", A, "RUNNING for msec of tree time");
+  f.markAllBuiltin();
+}
+
+}  // namespace evb::bt

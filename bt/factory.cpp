@@ -1,0 +1,698 @@
+// Factory: node registry, loading of BehaviorTree.CPP v4 XML (tinyxml2) and tree building.
+#include "bt/factory.h"
+
+#include <tinyxml2.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "bt/error.h"
+
+namespace evb::bt {
+
+namespace {
+
+struct TreeDefinition {
+  std::string id;
+  std::string file;
+  std::shared_ptr<tinyxml2::XMLDocument> doc;
+  const tinyxml2::XMLElement* element = nullptr;  // the <BehaviorTree>
+};
+using DefinitionMap = std::map<std::string, TreeDefinition, std::less<>>;
+
+struct LoadedText {
+  DefinitionMap definitions;
+  std::vector<std::string> order;  // IDs in file order
+  std::string main_tree;
+};
+
+bool isConditionAttribute(std::string_view name, int& pre, int& post) {
+  pre = post = -1;
+  for (int i = 0; i < NodeConditions::kPreCount; ++i) {
+    if (NodeConditions::kPreNames[static_cast<std::size_t>(i)] == name) pre = i;
+  }
+  for (int i = 0; i < NodeConditions::kPostCount; ++i) {
+    if (NodeConditions::kPostNames[static_cast<std::size_t>(i)] == name) post = i;
+  }
+  return pre >= 0 || post >= 0;
+}
+
+bool isIgnoredAttribute(std::string_view name) {
+  return name == "_description" || name == "_uid" || name == "_fullpath";
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw BtError(std::vector<Diagnostic>{{path, 0, "", "can not open the file"}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+struct Factory::Impl {
+  struct Registered {
+    NodeManifest manifest;
+    NodeBuilder builder;
+  };
+  std::map<std::string, Registered, std::less<>> nodes;
+  DefinitionMap trees;
+  std::shared_ptr<EnumTable> enums = std::make_shared<EnumTable>();
+
+  // Parses one v4 document; appends problems to `diagnostics`.
+  void load(const std::string& text, const std::string& file, LoadedText& out,
+            std::vector<Diagnostic>& diagnostics, int depth) const;
+  Tree build(const DefinitionMap& definitions, const std::string& main_id,
+             Blackboard::Ptr blackboard) const;
+};
+
+void Factory::Impl::load(const std::string& text, const std::string& file, LoadedText& out,
+                         std::vector<Diagnostic>& diagnostics, int depth) const {
+  auto doc = std::make_shared<tinyxml2::XMLDocument>();
+  if (doc->Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
+    diagnostics.push_back(
+        {file, doc->ErrorLineNum(), "", std::string("malformed XML: ") + doc->ErrorStr()});
+    return;
+  }
+  const tinyxml2::XMLElement* root = doc->RootElement();
+  if (root == nullptr || std::string_view(root->Name()) != "root") {
+    diagnostics.push_back({file, root != nullptr ? root->GetLineNum() : 1, "",
+                           "the first element must be <root BTCPP_format=\"4\">"});
+    return;
+  }
+  const char* format = root->Attribute("BTCPP_format");
+  if (format == nullptr) {
+    diagnostics.push_back({file, root->GetLineNum(), "",
+                           "not a BehaviorTree.CPP v4 file: <root> has no BTCPP_format=\"4\""});
+    return;
+  }
+  if (std::string_view(format) != "4") {
+    diagnostics.push_back({file, root->GetLineNum(), "",
+                           std::string("not a BehaviorTree.CPP v4 file: BTCPP_format=\"") + format +
+                               "\" (only version 4 is supported)"});
+    return;
+  }
+  if (const char* main = root->Attribute("main_tree_to_execute")) out.main_tree = main;
+  for (const tinyxml2::XMLElement* el = root->FirstChildElement(); el != nullptr;
+       el = el->NextSiblingElement()) {
+    const std::string_view tag = el->Name();
+    if (tag == "BehaviorTree") {
+      const char* id = el->Attribute("ID");
+      if (id == nullptr || *id == '\0') {
+        diagnostics.push_back({file, el->GetLineNum(), "", "<BehaviorTree> without an ID"});
+        continue;
+      }
+      int children = 0;
+      for (const tinyxml2::XMLElement* c = el->FirstChildElement(); c != nullptr;
+           c = c->NextSiblingElement()) {
+        ++children;
+      }
+      if (children != 1) {
+        diagnostics.push_back({file, el->GetLineNum(), std::string("BehaviorTree '") + id + "'",
+                               "a <BehaviorTree> must have exactly one root node, it has " +
+                                   std::to_string(children)});
+        continue;
+      }
+      if (out.definitions.count(id) != 0) {
+        diagnostics.push_back({file, el->GetLineNum(), std::string("BehaviorTree '") + id + "'",
+                               "the ID is defined twice"});
+        continue;
+      }
+      out.definitions[id] = TreeDefinition{id, file, doc, el};
+      out.order.emplace_back(id);
+    } else if (tag == "TreeNodesModel") {
+      continue;  // models are for editors; our nodes are known from the registry
+    } else if (tag == "include") {
+      const char* path = el->Attribute("path");
+      if (path == nullptr) {
+        diagnostics.push_back({file, el->GetLineNum(), "", "<include> without a path"});
+        continue;
+      }
+      if (depth > 16) {
+        diagnostics.push_back({file, el->GetLineNum(), "", "<include> nested too deeply"});
+        continue;
+      }
+      std::filesystem::path included(path);
+      if (included.is_relative()) included = std::filesystem::path(file).parent_path() / included;
+      std::string included_text;
+      try {
+        included_text = readFile(included.string());
+      } catch (const BtError&) {
+        diagnostics.push_back({file, el->GetLineNum(), "",
+                               "can not open the included file '" + included.string() + "'"});
+        continue;
+      }
+      LoadedText sub;
+      load(included_text, included.string(), sub, diagnostics, depth + 1);
+      for (auto& [id, def] : sub.definitions) {
+        if (out.definitions.count(id) == 0) {
+          out.definitions[id] = def;
+          out.order.push_back(id);
+        }
+      }
+    } else {
+      diagnostics.push_back({file, el->GetLineNum(), "",
+                             "unexpected element <" + std::string(tag) +
+                                 "> under <root> (expected <BehaviorTree>, <TreeNodesModel> or "
+                                 "<include>)"});
+    }
+  }
+}
+
+namespace {
+
+// Builds one tree: nodes in depth-first order, every problem recorded (building goes on with
+// the siblings of a broken node, so one pass reports every error).
+class Builder {
+ public:
+  Builder(const Factory::Impl& impl, const DefinitionMap& definitions, Tree& tree)
+      : impl_(impl), definitions_(definitions), tree_(tree) {}
+
+  std::vector<Diagnostic> diagnostics;
+
+  void buildMain(const std::string& id, Blackboard::Ptr blackboard) {
+    const auto it = definitions_.find(id);
+    if (it == definitions_.end()) {
+      diagnostics.push_back({"", 0, "", "no BehaviorTree with ID '" + id + "'"});
+      return;
+    }
+    SubtreeInstance main;
+    main.tree_id = id;
+    main.blackboard = blackboard;
+    tree_.mutableSubtrees().push_back(main);
+    stack_.push_back(id);
+    const std::size_t before = tree_.nodes().size();
+    buildNode(it->second.element->FirstChildElement(), it->second, blackboard, "", nullptr);
+    if (tree_.nodes().size() > before) {
+      tree_.mutableSubtrees()[0].root = tree_.nodes()[before].get();
+    }
+    stack_.pop_back();
+  }
+
+ private:
+  void error(const TreeDefinition& def, const tinyxml2::XMLElement* el, const std::string& node,
+             const std::string& message) {
+    diagnostics.push_back({def.file, el != nullptr ? el->GetLineNum() : 0, node, message});
+  }
+
+  static std::string describe(const std::string& id, const std::string& name) {
+    return name == id ? "'" + id + "'" : "'" + id + "' (name '" + name + "')";
+  }
+
+  TreeNode* buildNode(const tinyxml2::XMLElement* el, const TreeDefinition& def,
+                      const Blackboard::Ptr& bb, const std::string& prefix, TreeNode* parent) {
+    const std::string tag = el->Name();
+    std::string id = tag;
+    bool explicit_form = false;
+    std::optional<NodeKind> explicit_kind;
+    if (tag == "Action" || tag == "Condition" || tag == "Control" || tag == "Decorator") {
+      explicit_form = true;
+      explicit_kind = tag == "Action"      ? NodeKind::kAction
+                      : tag == "Condition" ? NodeKind::kCondition
+                      : tag == "Control"   ? NodeKind::kControl
+                                           : NodeKind::kDecorator;
+      const char* attr = el->Attribute("ID");
+      if (attr == nullptr) {
+        error(def, el, "<" + tag + ">", "the explicit form <" + tag + "> needs an ID attribute");
+        return nullptr;
+      }
+      id = attr;
+    }
+    const bool is_subtree = tag == "SubTree";
+    std::string subtree_id;
+    if (is_subtree) {
+      const char* attr = el->Attribute("ID");
+      if (attr == nullptr) {
+        error(def, el, "<SubTree>", "a <SubTree> needs an ID attribute");
+        return nullptr;
+      }
+      subtree_id = attr;
+      id = "SubTree";
+    }
+    const char* name_attr = el->Attribute("name");
+    const std::string name = name_attr != nullptr ? name_attr : (is_subtree ? subtree_id : id);
+    const std::string who = is_subtree ? "SubTree '" + subtree_id + "'" : describe(id, name);
+
+    const auto reg = impl_.nodes.find(id);
+    if (reg == impl_.nodes.end()) {
+      error(def, el, who, "unknown node ID '" + id + "' (not registered)");
+      return nullptr;
+    }
+    const NodeManifest& manifest = reg->second.manifest;
+    if (explicit_kind && *explicit_kind != manifest.kind) {
+      error(def, el, who,
+            "<" + tag + "> used for a node of kind " + std::string(toString(manifest.kind)));
+      return nullptr;
+    }
+    (void)explicit_form;
+
+    // Children count.
+    int child_count = 0;
+    for (const tinyxml2::XMLElement* c = el->FirstChildElement(); c != nullptr;
+         c = c->NextSiblingElement()) {
+      ++child_count;
+    }
+    bool structure_ok = true;
+    switch (manifest.kind) {
+      case NodeKind::kAction:
+      case NodeKind::kCondition:
+        if (child_count > 0) {
+          error(def, el, who,
+                "a leaf node (" + std::string(toString(manifest.kind)) +
+                    ") can not have children, it has " + std::to_string(child_count));
+          structure_ok = false;
+        }
+        break;
+      case NodeKind::kDecorator:
+        if (child_count != 1) {
+          error(def, el, who,
+                "a decorator must have exactly one child, it has " + std::to_string(child_count));
+          structure_ok = false;
+        }
+        break;
+      case NodeKind::kControl:
+        if (child_count == 0) {
+          error(def, el, who, "a control node must have at least one child");
+          structure_ok = false;
+        }
+        break;
+      case NodeKind::kSubTree:
+        if (child_count > 0) {
+          error(def, el, who, "a <SubTree> can not have children");
+          structure_ok = false;
+        }
+        break;
+    }
+
+    NodeConfig config;
+    config.blackboard = bb;
+    config.registration_id = id;
+    config.context = tree_.context();
+    if (is_subtree) config.attributes.emplace_back("ID", subtree_id);
+    std::shared_ptr<NodeConditions> conditions;
+    std::vector<std::pair<std::string, std::string>> port_attrs;  // or remaps for a SubTree
+    bool ok = structure_ok;
+    for (const tinyxml2::XMLAttribute* a = el->FirstAttribute(); a != nullptr; a = a->Next()) {
+      const std::string attr = a->Name();
+      const std::string value = a->Value();
+      if (attr == "ID" && (explicit_form || is_subtree)) continue;
+      config.attributes.emplace_back(attr, value);
+      if (attr == "name" || isIgnoredAttribute(attr)) continue;
+      int pre = -1, post = -1;
+      if (isConditionAttribute(attr, pre, post)) {
+        if (!conditions) conditions = std::make_shared<NodeConditions>();
+        try {
+          Script script = Script::parse(value);
+          if (pre >= 0) conditions->pre[static_cast<std::size_t>(pre)] = std::move(script);
+          if (post >= 0) conditions->post[static_cast<std::size_t>(post)] = std::move(script);
+        } catch (const BtError& e) {
+          error(def, el, who, attr + ": " + e.what());
+          ok = false;
+        }
+        continue;
+      }
+      port_attrs.emplace_back(attr, value);
+    }
+    config.conditions = conditions;
+
+    // Ports.
+    std::vector<std::pair<std::string, std::string>> remaps;
+    std::set<std::string> used;
+    for (const PortInfo& info : manifest.ports) {
+      PortBinding binding;
+      binding.info = info;
+      const auto found = std::find_if(port_attrs.begin(), port_attrs.end(),
+                                      [&](const auto& p) { return p.first == info.name; });
+      if (found != port_attrs.end()) {
+        binding.raw = found->second;
+        binding.is_set = true;
+        used.insert(info.name);
+      } else if (info.has_default) {
+        binding.raw = info.default_text;
+        binding.is_set = true;
+      } else if (info.direction != PortDirection::kOutput) {
+        error(def, el, who, "missing required input port '" + info.name + "'");
+        ok = false;
+        config.ports.push_back(std::move(binding));
+        continue;
+      }
+      if (binding.is_set && !resolvePort(binding, bb, def, el, who)) ok = false;
+      config.ports.push_back(std::move(binding));
+    }
+    for (const auto& [attr, value] : port_attrs) {
+      if (used.count(attr) != 0) continue;
+      if (is_subtree) {
+        remaps.emplace_back(attr, value);
+        continue;
+      }
+      std::string known;
+      for (const PortInfo& info : manifest.ports) known += (known.empty() ? "" : ", ") + info.name;
+      error(def, el, who,
+            "unknown port '" + attr + "'" +
+                (known.empty() ? " (this node has no ports)" : " (its ports: " + known + ")"));
+      ok = false;
+    }
+
+    // The SubTree's definition, before creating anything.
+    const TreeDefinition* sub_def = nullptr;
+    if (is_subtree) {
+      const auto it = definitions_.find(subtree_id);
+      if (it == definitions_.end()) {
+        error(def, el, who,
+              "the SubTree '" + subtree_id + "' does not exist (no <BehaviorTree ID=\"" +
+                  subtree_id + "\">)");
+        return nullptr;
+      }
+      if (std::find(stack_.begin(), stack_.end(), subtree_id) != stack_.end()) {
+        std::string chain;
+        for (const std::string& s : stack_) chain += s + " -> ";
+        error(def, el, who, "recursive SubTree: " + chain + subtree_id);
+        return nullptr;
+      }
+      sub_def = &it->second;
+    }
+    if (!ok) {
+      // Still look into the children, to report their problems too.
+      for (const tinyxml2::XMLElement* c = el->FirstChildElement(); c != nullptr;
+           c = c->NextSiblingElement()) {
+        checkOnly(c, def, bb, prefix);
+      }
+      return nullptr;
+    }
+
+    if (tree_.nodes().size() >= 65535) {
+      error(def, el, who, "the tree has more than 65535 nodes");
+      return nullptr;
+    }
+    config.uid = static_cast<std::uint16_t>(tree_.nodes().size() + 1);
+    config.path =
+        prefix +
+        (name == (is_subtree ? subtree_id : id) ? name + "::" + std::to_string(config.uid) : name);
+    const std::string path = config.path;
+    const std::uint16_t uid = config.uid;
+
+    std::unique_ptr<TreeNode> created;
+    try {
+      created = reg->second.builder(name, config);
+    } catch (const std::exception& e) {
+      error(def, el, who, e.what());
+      return nullptr;
+    }
+    if (!created) {
+      error(def, el, who, "the builder returned no node");
+      return nullptr;
+    }
+    TreeNode* node = tree_.adopt(std::move(created));
+    (void)uid;
+    attach(parent, node);
+
+    if (is_subtree) {
+      bool autoremap = false;
+      if (const int index = node->portIndex("_autoremap"); index >= 0) {
+        autoremap = node->getInputAt<bool>(static_cast<std::size_t>(index)).value_or(false);
+      }
+      Blackboard::Ptr child_bb = Blackboard::create(bb);
+      for (const auto& [internal, external] : remaps) {
+        std::string_view key;
+        if (external == "=" || external == "{=}") {
+          child_bb->addSubtreeRemapping(internal, internal);
+        } else if (isBlackboardPointer(external, &key)) {
+          child_bb->addSubtreeRemapping(internal, key);
+        } else {
+          child_bb->set(internal,
+                        Any(external));  // a literal is written into the subtree's blackboard
+        }
+      }
+      child_bb->enableAutoRemapping(autoremap);
+      SubtreeInstance instance;
+      instance.tree_id = subtree_id;
+      instance.path_prefix = path + "/";
+      instance.blackboard = child_bb;
+      instance.subtree_node = node;
+      const std::size_t index = tree_.mutableSubtrees().size();
+      tree_.mutableSubtrees().push_back(instance);
+      stack_.push_back(subtree_id);
+      const std::size_t before = tree_.nodes().size();
+      buildNode(sub_def->element->FirstChildElement(), *sub_def, child_bb, path + "/", node);
+      if (tree_.nodes().size() > before) {
+        tree_.mutableSubtrees()[index].root = tree_.nodes()[before].get();
+      }
+      stack_.pop_back();
+      return node;
+    }
+
+    for (const tinyxml2::XMLElement* c = el->FirstChildElement(); c != nullptr;
+         c = c->NextSiblingElement()) {
+      buildNode(c, def, bb, prefix, node);
+    }
+    return node;
+  }
+
+  // Reports the problems of a subtree whose parent could not be built, without building it.
+  void checkOnly(const tinyxml2::XMLElement* el, const TreeDefinition& def,
+                 const Blackboard::Ptr& bb, const std::string& prefix) {
+    Tree scratch;
+    Builder inner(impl_, definitions_, scratch);
+    inner.stack_ = stack_;
+    // A placeholder blackboard: entries created while checking must not leak into the tree.
+    (void)bb;
+    inner.buildNode(el, def, Blackboard::create(), prefix, nullptr);
+    for (Diagnostic& d : inner.diagnostics) diagnostics.push_back(std::move(d));
+  }
+
+  void attach(TreeNode* parent, TreeNode* node) {
+    if (parent == nullptr) return;
+    if (auto* control = dynamic_cast<ControlNode*>(parent)) {
+      control->addChild(node);
+    } else if (auto* decorator = dynamic_cast<DecoratorNode*>(parent)) {
+      decorator->setChild(node);
+    }
+  }
+
+  bool resolvePort(PortBinding& binding, const Blackboard::Ptr& bb, const TreeDefinition& def,
+                   const tinyxml2::XMLElement* el, const std::string& who) {
+    std::string_view key;
+    if (binding.raw == "=" || binding.raw == "{=}") {
+      binding.key = binding.info.name;
+    } else if (isBlackboardPointer(binding.raw, &key)) {
+      binding.key = std::string(key);
+    } else if (binding.info.direction == PortDirection::kOutput) {
+      error(def, el, who,
+            "output port '" + binding.info.name + "' must name a blackboard key, like {" +
+                binding.raw + "}");
+      return false;
+    }
+    if (!binding.key.empty()) {
+      binding.entry = bb->createEntry(binding.key, binding.info.type);
+      return true;
+    }
+    if (binding.info.is_enum) {
+      const auto it = impl_.enums->find(binding.raw);
+      if (it != impl_.enums->end()) {
+        binding.literal = Any(it->second);
+        return true;
+      }
+    }
+    if (binding.info.parse != nullptr) {
+      try {
+        binding.literal = binding.info.parse(binding.raw);
+      } catch (const std::exception& e) {
+        error(def, el, who,
+              "port '" + binding.info.name + "': the value '" + binding.raw +
+                  "' does not convert to " + binding.info.type_name + " (" + e.what() + ")");
+        return false;
+      }
+    } else {
+      binding.literal = Any(binding.raw);
+    }
+    return true;
+  }
+
+  const Factory::Impl& impl_;
+  const DefinitionMap& definitions_;
+  Tree& tree_;
+  std::vector<std::string> stack_;
+};
+
+}  // namespace
+
+Tree Factory::Impl::build(const DefinitionMap& definitions, const std::string& main_id,
+                          Blackboard::Ptr blackboard) const {
+  Tree tree;
+  tree.setEnums(std::make_shared<EnumTable>(*enums));
+  if (!blackboard) blackboard = Blackboard::create();
+  Builder builder(*this, definitions, tree);
+  builder.buildMain(main_id, blackboard);
+  if (!builder.diagnostics.empty()) throw BtError(std::move(builder.diagnostics));
+  return tree;
+}
+
+// ---------------------------------------------------------------- Factory
+
+Factory::Factory() : impl_(std::make_unique<Impl>()) { registerBuiltins(*this); }
+Factory::~Factory() = default;
+
+void Factory::registerBuilder(NodeManifest manifest, NodeBuilder builder) {
+  const std::string id = manifest.id;
+  impl_->nodes[id] = Impl::Registered{std::move(manifest), std::move(builder)};
+}
+
+void Factory::registerSimpleAction(const std::string& id, SimpleActionNode::Function function,
+                                   PortsList ports) {
+  NodeManifest manifest;
+  manifest.id = id;
+  manifest.kind = NodeKind::kAction;
+  manifest.ports = std::move(ports);
+  registerBuilder(std::move(manifest),
+                  [function](const std::string& name, const NodeConfig& config) {
+                    return std::make_unique<SimpleActionNode>(name, config, function);
+                  });
+}
+
+void Factory::registerSimpleCondition(const std::string& id, SimpleConditionNode::Function function,
+                                      PortsList ports) {
+  NodeManifest manifest;
+  manifest.id = id;
+  manifest.kind = NodeKind::kCondition;
+  manifest.ports = std::move(ports);
+  registerBuilder(std::move(manifest),
+                  [function](const std::string& name, const NodeConfig& config) {
+                    return std::make_unique<SimpleConditionNode>(name, config, function);
+                  });
+}
+
+void Factory::registerScriptingEnum(std::string_view name, std::int64_t value) {
+  (*impl_->enums)[std::string(name)] = value;
+}
+
+void Factory::markAllBuiltin() {
+  for (auto& [id, reg] : impl_->nodes) reg.manifest.builtin = true;
+}
+
+const NodeManifest* Factory::manifest(std::string_view id) const {
+  const auto it = impl_->nodes.find(id);
+  return it == impl_->nodes.end() ? nullptr : &it->second.manifest;
+}
+
+std::vector<const NodeManifest*> Factory::manifests() const {
+  std::vector<const NodeManifest*> out;
+  for (const auto& [id, reg] : impl_->nodes) out.push_back(&reg.manifest);
+  return out;
+}
+
+std::string Factory::registerBehaviorTreeFromFile(const std::string& path) {
+  return registerBehaviorTreeFromText(readFile(path), path);
+}
+
+std::string Factory::registerBehaviorTreeFromText(const std::string& xml,
+                                                  const std::string& file_name) {
+  LoadedText loaded;
+  std::vector<Diagnostic> diagnostics;
+  impl_->load(xml, file_name, loaded, diagnostics, 0);
+  if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
+  for (auto& [id, def] : loaded.definitions) impl_->trees[id] = def;
+  return loaded.main_tree;
+}
+
+std::vector<std::string> Factory::registeredBehaviorTrees() const {
+  std::vector<std::string> out;
+  for (const auto& [id, def] : impl_->trees) out.push_back(id);
+  return out;
+}
+
+void Factory::clearRegisteredBehaviorTrees() { impl_->trees.clear(); }
+
+Tree Factory::createTree(const std::string& tree_id, Blackboard::Ptr blackboard) {
+  return impl_->build(impl_->trees, tree_id, std::move(blackboard));
+}
+
+namespace {
+std::string chooseMain(const LoadedText& loaded, const std::string& file,
+                       std::vector<Diagnostic>& diagnostics, const DefinitionMap& all) {
+  if (!loaded.main_tree.empty()) {
+    if (all.count(loaded.main_tree) == 0) {
+      diagnostics.push_back(
+          {file, 1, "", "main_tree_to_execute='" + loaded.main_tree + "' names no <BehaviorTree>"});
+    }
+    return loaded.main_tree;
+  }
+  if (loaded.order.size() == 1) return loaded.order.front();
+  if (loaded.order.empty()) {
+    diagnostics.push_back({file, 1, "", "the file has no <BehaviorTree>"});
+  } else {
+    diagnostics.push_back(
+        {file, 1, "", "several <BehaviorTree> and no main_tree_to_execute attribute in <root>"});
+  }
+  return "";
+}
+}  // namespace
+
+Tree Factory::createTreeFromText(const std::string& xml, Blackboard::Ptr blackboard,
+                                 const std::string& file_name) {
+  LoadedText loaded;
+  std::vector<Diagnostic> diagnostics;
+  impl_->load(xml, file_name, loaded, diagnostics, 0);
+  if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
+  DefinitionMap all = impl_->trees;
+  for (auto& [id, def] : loaded.definitions) all[id] = def;
+  const std::string main = chooseMain(loaded, file_name, diagnostics, all);
+  if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
+  return impl_->build(all, main, std::move(blackboard));
+}
+
+Tree Factory::createTreeFromFile(const std::string& path, Blackboard::Ptr blackboard) {
+  return createTreeFromText(readFile(path), std::move(blackboard), path);
+}
+
+std::vector<Diagnostic> Factory::validateText(const std::string& xml, const std::string& file_name,
+                                              std::string* summary) {
+  LoadedText loaded;
+  std::vector<Diagnostic> diagnostics;
+  impl_->load(xml, file_name, loaded, diagnostics, 0);
+  if (!diagnostics.empty()) return diagnostics;
+  DefinitionMap all = impl_->trees;
+  for (auto& [id, def] : loaded.definitions) all[id] = def;
+  const std::string main = chooseMain(loaded, file_name, diagnostics, all);
+  if (!diagnostics.empty()) return diagnostics;
+  try {
+    Tree tree = impl_->build(all, main, nullptr);
+    // Every definition must build, not only those the main tree reaches.
+    for (const std::string& id : loaded.order) {
+      bool reached = false;
+      for (const SubtreeInstance& s : tree.subtrees()) reached = reached || s.tree_id == id;
+      if (!reached) {
+        try {
+          impl_->build(all, id, nullptr);
+        } catch (const BtError& e) {
+          for (const Diagnostic& d : e.diagnostics()) diagnostics.push_back(d);
+        }
+      }
+    }
+    if (summary != nullptr && diagnostics.empty()) {
+      *summary = file_name + ": valid BehaviorTree.CPP v4 file, main tree '" + main + "', " +
+                 std::to_string(tree.nodes().size()) + " nodes, " +
+                 std::to_string(loaded.order.size()) + " BehaviorTree definitions, " +
+                 std::to_string(tree.subtrees().size() - 1) + " SubTree instances";
+    }
+  } catch (const BtError& e) {
+    for (const Diagnostic& d : e.diagnostics()) diagnostics.push_back(d);
+  }
+  return diagnostics;
+}
+
+std::vector<Diagnostic> Factory::validateFile(const std::string& path, std::string* summary) {
+  std::string text;
+  try {
+    text = readFile(path);
+  } catch (const BtError& e) {
+    return e.diagnostics();
+  }
+  return validateText(text, path, summary);
+}
+
+}  // namespace evb::bt

@@ -1,0 +1,43 @@
+// BehaviorTree.CPP's scripting language (the subset trees use): assignments, arithmetic,
+// comparisons, logic, strings; used by Script, ScriptCondition, Precondition and _skipIf & co.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <unordered_map>
+
+#include "bt/any.h"
+#include "bt/blackboard.h"
+
+namespace evb::bt {
+
+/// Scripting enums: names usable in scripts and in enum-typed port literals.
+using EnumTable =
+    std::unordered_map<std::string, std::int64_t, detail::StringHash, std::equal_to<>>;
+
+/// A parsed script: statements separated by ';'. Supports `:=` (create), `=` (assign existing),
+/// `+= -= *= /=`, `+ - * /`, `..` (concatenation), `& | ^ ~`, `== != < <= > >=`, `&& || !`,
+/// `?:`, parentheses, numbers, 'strings' (or "strings"), true/false, blackboard keys (also
+/// '@key' for the root blackboard) and scripting enums. Arithmetic yields doubles and
+/// comparisons 1.0/0.0, as in BehaviorTree.CPP. Parsing is done once; evaluating a numeric
+/// script does not allocate.
+class Script {
+ public:
+  Script() = default;
+  /// Throws BtError naming the column and what was expected.
+  static Script parse(std::string_view code);
+  /// Value of the last statement; throws BtError on a runtime error (unknown key, bad types).
+  Any evaluate(Blackboard& blackboard, const EnumTable* enums = nullptr) const;
+  bool valid() const { return root_ != nullptr; }
+  const std::string& code() const { return code_; }
+
+  struct Expr;
+
+ private:
+  std::shared_ptr<const Expr> root_;
+  std::string code_;
+};
+
+}  // namespace evb::bt

@@ -1,0 +1,79 @@
+// A tree instance: its nodes, subtrees with their blackboards, its clock and observers.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bt/blackboard.h"
+#include "bt/node.h"
+#include "bt/status.h"
+
+namespace evb::bt {
+
+class StatusObserver;
+
+/// One instance of a <BehaviorTree> inside a tree (the main tree is subtrees()[0]).
+struct SubtreeInstance {
+  std::string tree_id;      // ID of its <BehaviorTree>
+  std::string path_prefix;  // "" for the main tree, "Sub::4/" for a nested instance
+  Blackboard::Ptr blackboard;
+  TreeNode* root = nullptr;          // first node of its body
+  TreeNode* subtree_node = nullptr;  // the SubTree node that includes it (nullptr for main)
+};
+
+/// A tree built by the Factory. Owns its nodes (in depth-first order, uid = index + 1), and
+/// the clock that Timeout, Delay and Sleep read: the owner sets it (simulated time), so runs are
+/// deterministic. Movable, not copyable.
+class Tree {
+ public:
+  Tree();
+  ~Tree();
+  Tree(Tree&&) noexcept;
+  Tree& operator=(Tree&&) noexcept;
+
+  /// Ticks the root; ticks again at once while it is RUNNING and a node emitted a wake-up
+  /// (BehaviorTree.CPP's tickOnce). A completed root is reset to IDLE afterwards.
+  NodeStatus tickOnce();
+  /// Exactly one tick of the root, ignoring wake-ups.
+  NodeStatus tickExactlyOnce();
+  /// Halts every RUNNING node (deepest first) and resets the root.
+  void haltTree();
+
+  TreeNode* rootNode() const;
+  const std::vector<std::unique_ptr<TreeNode>>& nodes() const { return nodes_; }
+  const std::vector<SubtreeInstance>& subtrees() const { return subtrees_; }
+  Blackboard::Ptr rootBlackboard() const;
+  TreeNode* nodeByUid(std::uint16_t uid) const;
+
+  /// The tree clock (simulated time).
+  void setTimeNs(std::int64_t now_ns);
+  void setTime(double now_s);
+  std::int64_t timeNs() const;
+  double timeS() const;
+  /// The earliest time a pending Delay, Timeout or Sleep needs a tick, or -1 if none.
+  std::int64_t nextDeadlineNs() const;
+
+  /// Observers are not owned; they must outlive the tree or be removed.
+  void addObserver(StatusObserver* observer);
+  void removeObserver(StatusObserver* observer);
+
+  /// Visits nodes depth-first from the root.
+  void applyVisitor(const std::function<void(TreeNode&, int depth)>& visitor) const;
+
+  /// For the Factory: appends a node it built.
+  TreeNode* adopt(std::unique_ptr<TreeNode> node);
+  TreeContext* context() const { return context_.get(); }
+  std::vector<SubtreeInstance>& mutableSubtrees() { return subtrees_; }
+  void setEnums(std::shared_ptr<const EnumTable> enums);
+
+ private:
+  std::unique_ptr<TreeContext> context_;
+  std::vector<std::unique_ptr<TreeNode>> nodes_;
+  std::vector<SubtreeInstance> subtrees_;
+  std::shared_ptr<const EnumTable> enums_;
+};
+
+}  // namespace evb::bt
