@@ -1,6 +1,7 @@
 # evb_bench: the benchmark suites behind `evbsort bench`. Each module adds its <module>_bench.cpp here.
 add_library(evb_bench STATIC
   suites.cpp
+  bt_bench.cpp
 )
 evb_warnings(evb_bench)
 target_include_directories(evb_bench PUBLIC ${CMAKE_SOURCE_DIR})

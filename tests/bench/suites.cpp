@@ -5,7 +5,7 @@ namespace evb::bench {
 
 const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> suites = {
-      // {"bt", &runBtBench},
+      {"bt", &runBtBench},
   };
   return suites;
 }

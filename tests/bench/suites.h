@@ -7,6 +7,6 @@
 
 namespace evb::bench {
 
-// void runBtBench(const Options& options, std::vector<Figure>& figures);
+void runBtBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench
