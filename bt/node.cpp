@@ -207,6 +207,18 @@ void Tree::haltTree() {
   context_->wake_up = false;
 }
 
+Tree::RunResult Tree::runToCompletion(long max_root_ticks) {
+  RunResult result;
+  while (result.root_ticks < max_root_ticks) {
+    result.status = tickOnce();
+    ++result.root_ticks;
+    if (result.status != NodeStatus::kRunning) break;
+    const std::int64_t deadline = nextDeadlineNs();
+    if (deadline > context_->now_ns) context_->now_ns = deadline;
+  }
+  return result;
+}
+
 void Tree::setTimeNs(std::int64_t now_ns) { context_->now_ns = now_ns; }
 void Tree::setTime(double now_s) {
   context_->now_ns = static_cast<std::int64_t>(std::llround(now_s * 1e9));

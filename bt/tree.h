@@ -42,6 +42,15 @@ class Tree {
   /// Halts every RUNNING node (deepest first) and resets the root.
   void haltTree();
 
+  struct RunResult {
+    NodeStatus status = NodeStatus::kIdle;
+    long root_ticks = 0;
+  };
+  /// Calls tickOnce() until the root stops RUNNING or max_root_ticks were done; between ticks
+  /// the clock jumps to the next pending Delay/Timeout/Sleep deadline (headless runs of trees
+  /// made of built-in nodes).
+  RunResult runToCompletion(long max_root_ticks);
+
   TreeNode* rootNode() const;
   const std::vector<std::unique_ptr<TreeNode>>& nodes() const { return nodes_; }
   const std::vector<SubtreeInstance>& subtrees() const { return subtrees_; }

@@ -153,15 +153,9 @@ void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
       auto factory = makeFactory();
       try {
         bt::Tree t = factory->createTreeFromFile(o->file);
-        bt::NodeStatus status = bt::NodeStatus::kRunning;
-        long ticks = 0;
-        while (ticks < o->max_ticks) {
-          status = t.tickOnce();
-          ++ticks;
-          if (status != bt::NodeStatus::kRunning) break;
-          const std::int64_t deadline = t.nextDeadlineNs();
-          if (deadline > t.timeNs()) t.setTimeNs(deadline);
-        }
+        const bt::Tree::RunResult result = t.runToCompletion(o->max_ticks);
+        const bt::NodeStatus status = result.status;
+        const long ticks = result.root_ticks;
         nlohmann::json blackboard = nlohmann::json::object();
         const bt::Blackboard::Ptr bb = t.rootBlackboard();
         for (const std::string& key : bb->keys()) {
