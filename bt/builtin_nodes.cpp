@@ -459,6 +459,77 @@ class WhileDoElseNode : public ControlNode {
   }
 };
 
+// Switch2..Switch6: ticks the child whose case_N equals `variable` (as text, number or scripting
+// enum), else the last (default) child; a child RUNNING before a change of case is halted.
+bool caseMatches(const std::string& a, const std::string& b, const EnumTable* enums) {
+  if (a == b) return true;
+  auto number = [enums](const std::string& text, double& out) {
+    if (enums != nullptr) {
+      const auto it = enums->find(text);
+      if (it != enums->end()) {
+        out = static_cast<double>(it->second);
+        return true;
+      }
+    }
+    try {
+      out = detail::parseDouble(text);
+      return true;
+    } catch (const BtError&) {
+      return false;
+    }
+  };
+  double x = 0.0, y = 0.0;
+  return number(a, x) && number(b, y) && x == y;
+}
+
+template <int kCases>
+class SwitchNode : public ControlNode {
+ public:
+  using ControlNode::ControlNode;
+  static PortsList providedPorts() {
+    PortsList ports = {InputPort<std::string>("variable")};
+    for (int i = 1; i <= kCases; ++i)
+      ports.push_back(InputPort<std::string>("case_" + std::to_string(i)));
+    return ports;
+  }
+
+ protected:
+  NodeStatus tick() override {
+    if (children_.size() != static_cast<std::size_t>(kCases) + 1) {
+      throw BtError("Switch '" + name() + "' needs " + std::to_string(kCases + 1) +
+                    " children (the cases and a default)");
+    }
+    int match = kCases;
+    if (Result<std::string> variable = getInputAt<std::string>(0)) {
+      for (int i = 0; i < kCases; ++i) {
+        Result<std::string> value = getInputAt<std::string>(static_cast<std::size_t>(i) + 1);
+        if (value && caseMatches(*variable, *value, enums())) {
+          match = i;
+          break;
+        }
+      }
+    }
+    if (running_ != -1 && running_ != match) haltChild(static_cast<std::size_t>(running_));
+    const NodeStatus s = children_[static_cast<std::size_t>(match)]->executeTick();
+    if (s == NodeStatus::kSkipped) {
+      running_ = -1;
+    } else if (s == NodeStatus::kRunning) {
+      running_ = match;
+    } else {
+      resetChildren();
+      running_ = -1;
+    }
+    return s;
+  }
+  void halt() override {
+    running_ = -1;
+    ControlNode::halt();
+  }
+
+ private:
+  int running_ = -1;
+};
+
 // ================================================================ decorators
 
 class InverterNode : public DecoratorNode {
@@ -900,6 +971,20 @@ class SetBlackboardNode : public SyncActionNode {
   }
 };
 
+class UnsetBlackboardNode : public SyncActionNode {
+ public:
+  using SyncActionNode::SyncActionNode;
+  static PortsList providedPorts() {
+    return {InputPort<std::string>("key", "Key of the entry to remove")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    config().blackboard->unset(requiredInput<std::string>(*this, 0));
+    return NodeStatus::kSuccess;
+  }
+};
+
 class SleepNode : public StatefulActionNode {
  public:
   SleepNode(const std::string& name, const NodeConfig& config) : StatefulActionNode(name, config) {
@@ -974,6 +1059,12 @@ void registerBuiltins(Factory& f) {
   add<ScriptConditionNode>(f, "ScriptCondition", Q, "SUCCESS if a script is true");
   add<SetBlackboardNode>(f, "SetBlackboard", A, "Writes a value into the blackboard");
   add<SleepNode>(f, "Sleep", A, "RUNNING for msec of tree time");
+  add<UnsetBlackboardNode>(f, "UnsetBlackboard", A, "Clears a blackboard entry");
+  add<SwitchNode<2>>(f, "Switch2", C, "Ticks the child of the matching case");
+  add<SwitchNode<3>>(f, "Switch3", C, "Ticks the child of the matching case");
+  add<SwitchNode<4>>(f, "Switch4", C, "Ticks the child of the matching case");
+  add<SwitchNode<5>>(f, "Switch5", C, "Ticks the child of the matching case");
+  add<SwitchNode<6>>(f, "Switch6", C, "Ticks the child of the matching case");
   f.markAllBuiltin();
 }
 

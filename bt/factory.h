@@ -113,10 +113,12 @@ class Factory {
 };
 
 /// Registers the built-in nodes: controls (Sequence, SequenceWithMemory, ReactiveSequence,
-/// AsyncSequence, Fallback, ReactiveFallback, Parallel, ParallelAll, IfThenElse, WhileDoElse),
+/// AsyncSequence, Fallback, ReactiveFallback, Parallel, ParallelAll, IfThenElse, WhileDoElse,
+/// Switch2..Switch6),
 /// decorators (Inverter, ForceSuccess, ForceFailure, Repeat, RetryUntilSuccessful, Timeout,
 /// Delay, KeepRunningUntilFailure, RunOnce, Precondition) and leaves (AlwaysSuccess,
-/// AlwaysFailure, SetBlackboard, Script, ScriptCondition, Sleep). Factory() calls it.
+/// AlwaysFailure, SetBlackboard, UnsetBlackboard, Script, ScriptCondition, Sleep). Factory() calls
+/// it.
 void registerBuiltins(Factory& factory);
 
 }  // namespace evb::bt

@@ -228,3 +228,24 @@ TEST_F(ControlsTest, HaltTreeHaltsRunningLeavesOnce) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+TEST_F(ControlsTest, SwitchTicksTheMatchingCaseAndHaltsThePreviousOne) {
+  factory->registerScriptingEnum("BLUE", 7);
+  bb->set("v", "b");
+  Tree t = make(R"(<Switch3 variable="{v}" case_1="a" case_2="b" case_3="BLUE">
+      <Step name="A"/><Worker name="B" ticks="5"/><Step name="Blue"/><Step name="Default"/></Switch3>)");
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kRunning);
+  bb->set("v", "7");  // the number of the enum BLUE
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  bb->set("v", "zzz");
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_EQ(rec.take(), (Log{"B:start", "B:halted", "Blue:tick", "Default:tick"}));
+  EXPECT_THROW(make(R"(<Switch2 variable="x" case_1="a" case_2="b"><Step/></Switch2>)").tickOnce(),
+               BtError);
+}
+
+}  // namespace
+}  // namespace evb::bt

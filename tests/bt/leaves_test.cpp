@@ -41,6 +41,14 @@ TEST_F(LeavesTest, SetBlackboardWritesTextOrCopiesAnEntry) {
   EXPECT_EQ(bb->get<int>("k2"), 42);  // a text converts when read as a number
 }
 
+TEST_F(LeavesTest, UnsetBlackboardClearsTheEntry) {
+  bb->set("k", 5);
+  Tree t =
+      make(R"(<Sequence><UnsetBlackboard key="k"/><ScriptCondition code="k == 5"/></Sequence>)");
+  EXPECT_THROW(t.tickOnce(), BtError);  // reading an unset entry is an error
+  EXPECT_FALSE(bb->get<int>("k").has_value());
+}
+
 TEST_F(LeavesTest, FailureIfAndSuccessIfReplaceTheTick) {
   bb->set("x", 1);
   EXPECT_EQ(make(R"(<Step name="A" _failureIf="x == 1"/>)").tickOnce(), NodeStatus::kFailure);
