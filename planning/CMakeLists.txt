@@ -6,6 +6,10 @@ add_library(evb_planning STATIC)
 target_sources(evb_planning PRIVATE
   arm_types.cpp
   kinematics.cpp
+  collision_model.cpp
+  arm_planner.cpp
+  part_geometry.cpp
+  trajectory_timing.cpp
 )
 
 # Navigation (occupancy map, costmap, A*, elastic band, path tracker, AMCL, navigator).
