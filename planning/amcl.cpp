@@ -24,16 +24,41 @@ sim::Pose2 compose(const sim::Pose2& a, const sim::Pose2& b) {
 
 Amcl::Amcl(std::shared_ptr<const OccupancyMap> map, AmclConfig config)
     : map_(std::move(map)), config_(config), rng_(config.seed) {
-  // Likelihood field, precomputed once: distance from the cell to the nearest occupied cell's
-  // boundary (half a cell less than to its centre), Gaussian hit model plus a uniform floor.
-  const auto& dist = map_->distanceField();
-  const double half = 0.5 * map_->resolution();
+  // Likelihood field, precomputed once. The distance to the obstacle surface is taken from a
+  // signed distance (positive in free space, negative inside obstacles, zero on the boundary
+  // between cells), interpolated onto a finer grid: an unsigned field measured to cell centres
+  // would reward endpoints that fall inside obstacles and bias the estimate toward walls.
+  const int w = map_->width(), h = map_->height();
+  const double res = map_->resolution();
+  std::vector<std::uint8_t> occ(static_cast<std::size_t>(w) * h), freec(occ.size());
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const bool o = map_->occupied(ix, iy);
+      occ[static_cast<std::size_t>(iy) * w + ix] = o;
+      freec[static_cast<std::size_t>(iy) * w + ix] = !o;
+    }
+  }
+  const std::vector<float> to_occ = distanceTransformCells(occ, w, h);
+  const std::vector<float> to_free = distanceTransformCells(freec, w, h);
+  std::vector<float> signed_m(occ.size());
+  for (std::size_t i = 0; i < occ.size(); ++i) {
+    signed_m[i] = static_cast<float>(occ[i] ? -(to_free[i] - 0.5) * res : (to_occ[i] - 0.5) * res);
+  }
+  const int up = std::max(1, config_.likelihood_upsample);
+  field_width_ = w * up;
+  field_height_ = h * up;
+  field_resolution_ = res / up;
   const double s2 = 2.0 * config_.sigma_hit_m * config_.sigma_hit_m;
-  log_likelihood_.resize(dist.size());
-  for (std::size_t i = 0; i < dist.size(); ++i) {
-    const double d = std::clamp(dist[i] - half, 0.0, config_.likelihood_max_dist_m);
-    log_likelihood_[i] =
-        static_cast<float>(std::log(config_.z_hit * std::exp(-d * d / s2) + config_.z_rand));
+  log_likelihood_.resize(static_cast<std::size_t>(field_width_) * field_height_);
+  for (int fy = 0; fy < field_height_; ++fy) {
+    for (int fx = 0; fx < field_width_; ++fx) {
+      // Fine cell centre in coarse-cell coordinates (measured from coarse cell (0, 0)'s centre).
+      const double cx = (fx + 0.5) / up - 0.5, cy = (fy + 0.5) / up - 0.5;
+      const double sd = bilinear(signed_m, w, h, cx, cy);
+      const double d = std::min(std::abs(sd), config_.likelihood_max_dist_m);
+      log_likelihood_[static_cast<std::size_t>(fy) * field_width_ + fx] =
+          static_cast<float>(std::log(config_.z_hit * std::exp(-d * d / s2) + config_.z_rand));
+    }
   }
   log_out_of_map_ = static_cast<float>(std::log(config_.z_rand));
   log_best_ = static_cast<float>(std::log(config_.z_hit + config_.z_rand));
@@ -53,11 +78,11 @@ void Amcl::initialize(const sim::Pose2& mean, double sigma_xy_m, double sigma_ya
 }
 
 double Amcl::logLikelihoodAt(double x, double y) const {
-  const double inv = 1.0 / map_->resolution();
+  const double inv = 1.0 / field_resolution_;
   const int ix = static_cast<int>(std::floor((x - map_->originX()) * inv));
   const int iy = static_cast<int>(std::floor((y - map_->originY()) * inv));
-  if (!map_->inBounds(ix, iy)) return log_out_of_map_;
-  return log_likelihood_[static_cast<std::size_t>(iy) * map_->width() + ix];
+  if (ix < 0 || iy < 0 || ix >= field_width_ || iy >= field_height_) return log_out_of_map_;
+  return log_likelihood_[static_cast<std::size_t>(iy) * field_width_ + ix];
 }
 
 void Amcl::motionUpdate(const sim::Pose2& d) {

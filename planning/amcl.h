@@ -30,6 +30,7 @@ struct AmclConfig {
   double z_rand = 0.1;
   double max_range_m = 12.0;           // farther returns are not used
   double likelihood_max_dist_m = 0.5;  // distances are clamped here
+  int likelihood_upsample = 2;         // field cells per map cell along each axis
   double beam_weight = 1.0;            // exponent on each beam's likelihood (beams correlate)
   int beams_per_scan = 60;
   // Filter updates only after this much motion (or when forced).
@@ -84,7 +85,9 @@ class Amcl {
 
   std::shared_ptr<const OccupancyMap> map_;
   AmclConfig config_;
-  std::vector<float> log_likelihood_;  // per cell
+  std::vector<float> log_likelihood_;  // per field cell (map cells / likelihood_upsample)
+  int field_width_ = 0, field_height_ = 0;
+  double field_resolution_ = 0.05;
   float log_out_of_map_ = 0.0f;
   float log_best_ = 0.0f;
   std::vector<Particle> particles_;

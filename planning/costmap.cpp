@@ -73,7 +73,7 @@ double Costmap::footprintClearance(const sim::Pose2& pose) const {
   return clearance;
 }
 
-bool Costmap::footprintCollides(const sim::Pose2& pose) const {
+bool Costmap::footprintCollides(const sim::Pose2& pose, double padding_m) const {
   const double slack = 0.75 * resolution();  // the pose is within 0.71 cell of its cell's centre
   const double centre = distanceAt(pose.x, pose.y);
   if (centre >
@@ -83,7 +83,7 @@ bool Costmap::footprintCollides(const sim::Pose2& pose) const {
   if (centre < config_.footprint.inscribedRadius() - slack) return true;
   // Exact test: is any lethal cell centre inside the rectangle? Scan the rows it covers.
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const double pad = config_.footprint_padding_m;
+  const double pad = padding_m;
   const double hl = 0.5 * config_.footprint.length_m + pad,
                hw = 0.5 * config_.footprint.width_m + pad;
   Eigen::Vector2d corners[4];

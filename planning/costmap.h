@@ -25,7 +25,8 @@ struct CostmapConfig {
   double static_ignore_m = 0.10;
   // The rectangle is grown by this much for the footprint test: a lethal cell's square can touch
   // the rectangle with its centre up to half a diagonal (0.71 cell) outside it.
-  double footprint_padding_m = 0.036;
+  // Planning uses 0.06 m so that tracking errors of a few centimetres stay collision-free.
+  double footprint_padding_m = 0.06;
 };
 
 /// Costs per cell on the static map's grid: 0 free .. 252 inflated, 253 inscribed (the robot's
@@ -72,7 +73,10 @@ class Costmap {
   Eigen::Vector2d distanceGradient(double x, double y) const;
   /// True if a lethal cell's centre lies inside the base's rectangle, grown by footprint_padding_m,
   /// at pose (exact row scan, early answers from the centre's distance); out of the map is lethal.
-  bool footprintCollides(const sim::Pose2& pose) const;
+  bool footprintCollides(const sim::Pose2& pose) const {
+    return footprintCollides(pose, config_.footprint_padding_m);
+  }
+  bool footprintCollides(const sim::Pose2& pose, double padding_m) const;
   /// Approximate distance (m, within ~0.7 cell) from the rectangle to the nearest lethal cell.
   double footprintClearance(const sim::Pose2& pose) const;
 

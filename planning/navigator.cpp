@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -98,6 +99,51 @@ bool Navigator::plan(double time_s) {
   global_path_ = std::move(r.path);
   band_.setPath(global_path_, costmap_);
   return true;
+}
+
+BaseTwist Navigator::safeCommand(const BaseTwist& cmd, const sim::Pose2& est, double dt,
+                                 const BaseTwist& prev) {
+  // Roll the command out from the current velocity (ramping within the acceleration limits) and
+  // check the real footprint along it: the band is checked at its bubbles' yaws, but the base's
+  // actual yaw and position lag behind them.
+  const BaseLimits& L = config_.robot.limits;
+  const double pad = config_.safety_padding_m;
+  const double clearance_now = costmap_.footprintClearance(est);
+  const bool start_free = !costmap_.footprintCollides(est, pad);
+  auto unsafe = [&](const BaseTwist& c) {
+    const double step = 0.1;
+    sim::Pose2 p = est;
+    BaseTwist v = prev;
+    for (double t = step; t <= config_.safety_horizon_s + 1e-9; t += step) {
+      const double dvx = c.vx - v.vx, dvy = c.vy - v.vy, dv = std::hypot(dvx, dvy);
+      const double k =
+          dv > L.max_linear_accel_mps2 * step ? L.max_linear_accel_mps2 * step / dv : 1.0;
+      v.vx += k * dvx;
+      v.vy += k * dvy;
+      v.wz += std::clamp(c.wz - v.wz, -L.max_angular_accel_radps2 * step,
+                         L.max_angular_accel_radps2 * step);
+      const double cy = std::cos(p.yaw), sy = std::sin(p.yaw);
+      p.x += (cy * v.vx - sy * v.vy) * step;
+      p.y += (sy * v.vx + cy * v.vy) * step;
+      p.yaw = wrapAngle(p.yaw + v.wz * step);
+      if (start_free) {
+        if (costmap_.footprintCollides(p, pad)) return true;
+      } else if (costmap_.footprintClearance(p) < clearance_now - 1e-3) {
+        return true;  // already touching: only motions that open the clearance are allowed
+      }
+    }
+    return false;
+  };
+  if (!unsafe(cmd)) return cmd;
+  ++stats_.safety_stops;
+  tracker_.reset(prev);
+  for (double k : {0.5, 0.25}) {
+    const BaseTwist c{cmd.vx * k, cmd.vy * k, cmd.wz};
+    if (!unsafe(c)) return tracker_.applyLimits(c, dt);
+  }
+  // Stop (within the deceleration limit), turning in place only if that is safe.
+  const bool turn_ok = !unsafe(BaseTwist{0.0, 0.0, cmd.wz});
+  return tracker_.applyLimits({0.0, 0.0, turn_ok ? cmd.wz : 0.0}, dt);
 }
 
 NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::LaserScan> scans,
@@ -209,13 +255,25 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
   if (remaining < progress_ref_m_ - config_.progress_epsilon_m) {
     progress_ref_m_ = remaining;
     progress_time_s_ = time_s;
-  } else if (time_s - progress_time_s_ >= config_.blocked_timeout_s && d_goal > 0.5) {
+  } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5) {
     return finish(NavStatus::kFailed, "blocked", dt);
   }
   const double clearance = costmap_.footprintClearance(est);
+  const BaseTwist prev = tracker_.lastCommand();
   TrackerOutput t = tracker_.compute(band_.path(), est, clearance, dt);
   out.status = NavStatus::kRunning;
-  out.cmd_vel = t.cmd;
+  const int stops_before = stats_.safety_stops;
+  out.cmd_vel = safeCommand(t.cmd, est, dt, prev);
+  if (stats_.safety_stops > stops_before) {
+    if (unsafe_since_s_ < 0.0) unsafe_since_s_ = time_s;
+    if (time_s - unsafe_since_s_ >= config_.stuck_replan_s) {
+      // The band's yaws do not fit from where the base actually is: replan from here.
+      unsafe_since_s_ = -1.0;
+      phase_ = Phase::kPlan;
+    }
+  } else {
+    unsafe_since_s_ = -1.0;
+  }
   return out;
 }
 

@@ -26,12 +26,16 @@ struct NavigatorConfig {
   AmclConfig amcl;
   double xy_tolerance_m = 0.05;
   double yaw_tolerance_rad = 3.0 * M_PI / 180.0;
-  double blocked_timeout_s = 10.0;   // FAILURE "blocked" after no path / no progress this long
-  double replan_interval_s = 0.5;    // retry period while blocked
-  double progress_epsilon_m = 0.10;  // remaining distance must shrink this much per timeout
-  double lost_std_m = 0.5;           // FAILURE "localisation_lost" above this position std dev
-  double lost_fit_quality = 0.15;    // ... or when the scans fit the map this badly
-  double lost_time_s = 2.0;          // ... for this long
+  double blocked_timeout_s = 10.0;      // FAILURE "blocked" after no path / no progress this long
+  double replan_interval_s = 0.5;       // retry period while blocked
+  double progress_epsilon_m = 0.10;     // remaining distance must shrink this much ...
+  double no_progress_timeout_s = 30.0;  // ... within this time, else FAILURE "blocked"
+  double lost_std_m = 0.5;              // FAILURE "localisation_lost" above this position std dev
+  double lost_fit_quality = 0.15;       // ... or when the scans fit the map this badly
+  double lost_time_s = 2.0;             // ... for this long
+  double safety_horizon_s = 0.8;        // the command is rolled out this long against the costmap
+  double safety_padding_m = 0.03;       // footprint padding of that check (planning uses more)
+  double stuck_replan_s = 1.0;          // held by the safety check this long: plan again from here
 };
 
 enum class NavStatus { kIdle, kRunning, kSucceeded, kFailed };
@@ -52,6 +56,7 @@ struct NavStats {
   double last_plan_ms = 0.0;
   double max_band_ms = 0.0;
   double time_blocked_s = 0.0;
+  int safety_stops = 0;  // ticks on which the rollout check had to slow or stop the base
 };
 
 /// One navigation goal at a time, stepped by update() from simulated time. Guarantees: commands
@@ -89,6 +94,9 @@ class Navigator {
   enum class Phase { kIdle, kPlan, kTrack, kBlocked, kDone };
   NavUpdate finish(NavStatus status, const std::string& reason, double dt);
   bool plan(double time_s);
+  /// Scales the command down (to a stop if needed) until its rollout keeps the footprint free.
+  BaseTwist safeCommand(const BaseTwist& cmd, const sim::Pose2& est, double dt,
+                        const BaseTwist& prev);
 
   NavigatorConfig config_;
   std::shared_ptr<const OccupancyMap> map_;
@@ -111,6 +119,7 @@ class Navigator {
   double progress_ref_m_ = 1e30;
   double progress_time_s_ = 0.0;
   double lost_since_s_ = -1.0;
+  double unsafe_since_s_ = -1.0;
   bool first_plan_ = true;
   NavStats stats_;
 };

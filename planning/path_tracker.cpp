@@ -11,7 +11,7 @@ PathTracker::PathTracker(PathTrackerConfig config) : config_(config) {}
 
 void PathTracker::reset(const BaseTwist& current) { last_ = current; }
 
-BaseTwist PathTracker::limit(const BaseTwist& desired, double dt_s) {
+BaseTwist PathTracker::applyLimits(const BaseTwist& desired, double dt_s) {
   const BaseLimits& L = config_.limits;
   BaseTwist out = desired;
   const double v = std::hypot(out.vx, out.vy);
@@ -34,7 +34,7 @@ BaseTwist PathTracker::limit(const BaseTwist& desired, double dt_s) {
   return out;
 }
 
-BaseTwist PathTracker::stop(double dt_s) { return limit({}, dt_s); }
+BaseTwist PathTracker::stop(double dt_s) { return applyLimits({}, dt_s); }
 
 TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, double clearance_m,
                                    double dt_s) {
@@ -63,22 +63,31 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   }
   remaining = std::max(remaining, out.distance_to_goal_m);
 
-  // Carrot: the band point lookahead_m ahead (arc length), or the goal in the final approach.
-  Eigen::Vector2d carrot = g;
-  double carrot_yaw = goal.yaw;
-  if (remaining > config_.final_approach_m) {
+  // Carrot: the band point lookahead_m ahead (arc length), or the goal in the final approach;
+  // the yaw reference is the band's yaw a little ahead of the robot.
+  auto pointAt = [&](double dist, Eigen::Vector2d& pt, double& yaw) {
     double s = 0.0;
     for (std::size_t i = 1; i < band.size(); ++i) {
       const Eigen::Vector2d a(band[i - 1].x, band[i - 1].y), b(band[i].x, band[i].y);
       const double seg = (b - a).norm();
-      if (s + seg >= config_.lookahead_m && seg > 1e-9) {
-        const double t = (config_.lookahead_m - s) / seg;
-        carrot = a + t * (b - a);
-        carrot_yaw = band[i - 1].yaw + t * wrapAngle(band[i].yaw - band[i - 1].yaw);
-        break;
+      if (s + seg >= dist && seg > 1e-9) {
+        const double t = (dist - s) / seg;
+        pt = a + t * (b - a);
+        yaw = band[i - 1].yaw + t * wrapAngle(band[i].yaw - band[i - 1].yaw);
+        return;
       }
       s += seg;
     }
+    pt = g;
+    yaw = goal.yaw;
+  };
+  Eigen::Vector2d carrot = g;
+  double carrot_yaw = goal.yaw;
+  if (remaining > config_.final_approach_m) {
+    double unused;
+    pointAt(config_.lookahead_m, carrot, unused);
+    Eigen::Vector2d unused_pt;
+    pointAt(config_.yaw_lookahead_m, unused_pt, carrot_yaw);
   }
 
   // Speed: limit, braking distance, final approach gain, obstacle clearance, and rotation
@@ -95,7 +104,13 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   const Eigen::Vector2d to_carrot = carrot - p;
   const double d_carrot = to_carrot.norm();
   if (std::abs(yaw_err) > 0.02 && remaining > config_.final_approach_m) {
-    v = std::min(v, std::max(0.05, d_carrot * L.max_angular_speed_radps / std::abs(yaw_err)));
+    v = std::min(
+        v, std::max(0.05, config_.yaw_lookahead_m * L.max_angular_speed_radps / std::abs(yaw_err)));
+    if (clearance_m < c_hi) {
+      // Tight: the footprint only fits at the planned yaw, so turn before translating.
+      v = std::min(v, L.max_linear_speed_mps *
+                          std::max(0.05, 1.0 - std::abs(yaw_err) / config_.tight_yaw_error_rad));
+    }
   }
   Eigen::Vector2d v_W = Eigen::Vector2d::Zero();
   if (d_carrot > 1e-6) v_W = to_carrot / d_carrot * std::min(v, d_carrot / std::max(dt_s, 1e-3));
@@ -108,7 +123,7 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
 
   const double c = std::cos(robot.yaw), s = std::sin(robot.yaw);
   BaseTwist desired{c * v_W.x() + s * v_W.y(), -s * v_W.x() + c * v_W.y(), wz};
-  out.cmd = limit(desired, dt_s);
+  out.cmd = applyLimits(desired, dt_s);
   return out;
 }
 

@@ -10,13 +10,16 @@ struct PathTrackerConfig {
   BaseLimits limits;
   double xy_tolerance_m = 0.05;
   double yaw_tolerance_rad = 3.0 * M_PI / 180.0;
-  double lookahead_m = 0.5;        // carrot distance along the band
-  double final_approach_m = 0.4;   // closer than this to the goal the carrot is the goal itself
-  double position_gain = 1.2;      // 1/s, final approach
-  double yaw_gain = 1.5;           // 1/s
-  double decel_fraction = 0.6;     // plan stops with this fraction of the acceleration limits
-  double slow_clearance_m = 0.35;  // footprint clearance below which the speed scales down
-  double stop_clearance_m = 0.03;  // ... down to min_slow_factor at this clearance
+  double lookahead_m = 0.5;      // carrot distance along the band
+  double yaw_lookahead_m = 0.2;  // yaw reference this far ahead: close, so the base turns where
+                                 // the plan found that yaw collision-free
+  double tight_yaw_error_rad = 0.15;  // in tight spaces translation fades out at this yaw error
+  double final_approach_m = 0.4;      // closer than this to the goal the carrot is the goal itself
+  double position_gain = 1.2;         // 1/s, final approach
+  double yaw_gain = 1.5;              // 1/s
+  double decel_fraction = 0.6;        // plan stops with this fraction of the acceleration limits
+  double slow_clearance_m = 0.35;     // footprint clearance below which the speed scales down
+  double stop_clearance_m = 0.03;     // ... down to min_slow_factor at this clearance
   double min_slow_factor = 0.3;
   double settle_speed_mps = 0.03;  // "stopped" at the goal below this speed
 };
@@ -44,10 +47,11 @@ class PathTracker {
   /// A command decelerating to standstill within the limits.
   BaseTwist stop(double dt_s);
   const BaseTwist& lastCommand() const { return last_; }
+  /// Clamps a desired command to the speed limits and to accel * dt from the last command, and
+  /// makes it the last command.
+  BaseTwist applyLimits(const BaseTwist& desired, double dt_s);
 
  private:
-  BaseTwist limit(const BaseTwist& desired, double dt_s);
-
   PathTrackerConfig config_;
   BaseTwist last_;
 };

@@ -11,4 +11,5 @@ evb_add_test_suite(evb_nav_tests unit
     nav_sim.cpp
     costmap_test.cpp
     astar_test.cpp
+    nav_navigator_test.cpp
   LIBS evb_planning)

@@ -222,4 +222,48 @@ void KinematicBase::step(const BaseTwist& cmd, double dt) {
   apply(odom_, dx + sl * n01(rng_), dy + sl * n01(rng_), dth + sa * n01(rng_));
 }
 
+DriveResult drive(Navigator& nav, Scene2& scene, const sim::Pose2& start, const sim::Pose2& goal,
+                  const DriveOptions& o) {
+  DriveResult r;
+  KinematicBase base(start, nav.config().robot.limits, o.seed);
+  LaserSim lasers;
+  std::mt19937_64 rng(o.seed * 7919 + 13);
+  const sim::Pose2 init{start.x + o.amcl_init_error.x, start.y + o.amcl_init_error.y,
+                        wrapAngle(start.yaw + o.amcl_init_error.yaw)};
+  if (!nav.amcl().initialized()) nav.initializePose(init, o.amcl_sigma_xy_m, o.amcl_sigma_yaw_rad);
+  nav.start(goal);
+  std::vector<sim::LaserScan> scans;
+  double t = 0.0;
+  for (int tick = 0; t < o.max_time_s; ++tick, t += o.dt_s) {
+    if (o.on_tick) o.on_tick(t, base.truePose(), scene);
+    if (tick % o.scan_every == 0) scans = lasers.scan(scene, base.truePose(), t, rng);
+    NavUpdate u = nav.update(base.odometry(), scans, t);
+    if (tick == 1) r.initial_path_m = pathLength(nav.globalPath());
+    if (tick % o.scan_every == 0) {
+      const sim::Pose2 e = nav.estimate(), g = base.truePose();
+      const double err = std::hypot(e.x - g.x, e.y - g.y);
+      r.loc_errors_m.push_back(err);
+      r.max_loc_error_m = std::max(r.max_loc_error_m, err);
+    }
+    if (u.status == NavStatus::kSucceeded || u.status == NavStatus::kFailed) {
+      r.status = u.status;
+      r.reason = u.reason;
+      break;
+    }
+    base.step(u.cmd_vel, o.dt_s);
+    r.max_speed_mps = std::max(r.max_speed_mps, std::hypot(base.velocity().vx, base.velocity().vy));
+    r.max_wz_radps = std::max(r.max_wz_radps, std::abs(base.velocity().wz));
+    if (!r.collided && scene.collides(base.truePose(), nav.config().robot.footprint)) {
+      r.collided = true;
+      r.first_collision_s = t;
+      r.first_collision_pose = base.truePose();
+    }
+    r.status = u.status;
+  }
+  r.time_s = t;
+  r.true_pose = base.truePose();
+  r.estimate = nav.estimate();
+  return r;
+}
+
 }  // namespace evb::planning::testing

@@ -3,11 +3,13 @@
 // a kinematic holonomic base with acceleration limits and drifting odometry. Not the real World.
 #pragma once
 
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "planning/nav_types.h"
+#include "planning/navigator.h"
 #include "sim/types.h"
 
 namespace evb::planning::testing {
@@ -84,5 +86,36 @@ class KinematicBase {
   BaseLimits limits_;
   std::mt19937_64 rng_;
 };
+
+/// One closed-loop drive: Navigator + kinematic base + lasers at 12.5 Hz, control at 25 Hz.
+struct DriveOptions {
+  double dt_s = 0.04;
+  int scan_every = 2;  // ticks between scans
+  double max_time_s = 120.0;
+  std::uint64_t seed = 1;
+  sim::Pose2 amcl_init_error;  // added to the true start pose for AMCL's initial mean
+  double amcl_sigma_xy_m = 0.05;
+  double amcl_sigma_yaw_rad = 0.03;
+  // Called every tick with the time, the true pose and the scene (tests spawn obstacles here).
+  std::function<void(double, const sim::Pose2&, Scene2&)> on_tick;
+};
+struct DriveResult {
+  NavStatus status = NavStatus::kIdle;
+  std::string reason;
+  double time_s = 0.0;
+  sim::Pose2 true_pose;
+  sim::Pose2 estimate;
+  bool collided = false;  // true footprint ever overlapped the scene
+  double first_collision_s = -1.0;
+  sim::Pose2 first_collision_pose;
+  double max_loc_error_m = 0.0;      // |estimate - truth| over the drive
+  std::vector<double> loc_errors_m;  // per scan
+  double max_speed_mps = 0.0, max_wz_radps = 0.0;
+  double initial_path_m = 0.0;
+};
+/// Drives `nav` (already constructed over the scene's map) from `start` to `goal` until it
+/// finishes or max_time_s passes.
+DriveResult drive(Navigator& nav, Scene2& scene, const sim::Pose2& start, const sim::Pose2& goal,
+                  const DriveOptions& options);
 
 }  // namespace evb::planning::testing
