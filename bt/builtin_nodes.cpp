@@ -22,6 +22,11 @@ T requiredInput(const TreeNode& node, std::size_t index) {
   return *r;
 }
 
+// A port given as a literal (or a literal default) never changes: read it once.
+bool isLiteralPort(const TreeNode& node, std::size_t index) {
+  return node.config().ports[index].entry == nullptr;
+}
+
 std::int64_t msecToNs(std::uint64_t msec) { return static_cast<std::int64_t>(msec) * 1000000; }
 
 // ================================================================ controls
@@ -225,7 +230,14 @@ class ReactiveNode : public ControlNode {
 
 class ParallelNode : public ControlNode {
  public:
-  ParallelNode(const std::string& name, const NodeConfig& config) : ControlNode(name, config) {}
+  ParallelNode(const std::string& name, const NodeConfig& config)
+      : ControlNode(name, config),
+        literal_thresholds_(isLiteralPort(*this, 0) && isLiteralPort(*this, 1)) {
+    if (literal_thresholds_) {
+      success_threshold_ = requiredInput<int>(*this, 0);
+      failure_threshold_ = requiredInput<int>(*this, 1);
+    }
+  }
   static PortsList providedPorts() {
     return {InputPort<int>("success_count", -1,
                            "number of children that need to succeed to trigger a SUCCESS"),
@@ -235,8 +247,10 @@ class ParallelNode : public ControlNode {
 
  protected:
   NodeStatus tick() override {
-    success_threshold_ = requiredInput<int>(*this, 0);
-    failure_threshold_ = requiredInput<int>(*this, 1);
+    if (!literal_thresholds_) {
+      success_threshold_ = requiredInput<int>(*this, 0);
+      failure_threshold_ = requiredInput<int>(*this, 1);
+    }
     const std::size_t count = children_.size();
     if (completed_.size() != count) completed_.assign(count, 0);
     const std::size_t required_success = threshold(success_threshold_);
@@ -307,13 +321,17 @@ class ParallelNode : public ControlNode {
   std::vector<std::uint8_t> completed_;
   std::size_t success_count_ = 0;
   std::size_t failure_count_ = 0;
+  bool literal_thresholds_;
   int success_threshold_ = -1;
   int failure_threshold_ = 1;
 };
 
 class ParallelAllNode : public ControlNode {
  public:
-  ParallelAllNode(const std::string& name, const NodeConfig& config) : ControlNode(name, config) {}
+  ParallelAllNode(const std::string& name, const NodeConfig& config)
+      : ControlNode(name, config), literal_(isLiteralPort(*this, 0)) {
+    if (literal_) max_failures_ = requiredInput<int>(*this, 0);
+  }
   static PortsList providedPorts() {
     return {InputPort<int>("max_failures", 1,
                            "If the number of children returning FAILURE exceeds this value, "
@@ -322,7 +340,7 @@ class ParallelAllNode : public ControlNode {
 
  protected:
   NodeStatus tick() override {
-    const int max_failures = requiredInput<int>(*this, 0);
+    const int max_failures = literal_ ? max_failures_ : requiredInput<int>(*this, 0);
     const std::size_t count = children_.size();
     if (completed_.size() != count) completed_.assign(count, 0);
     std::size_t failure_threshold = 0;
@@ -383,6 +401,8 @@ class ParallelAllNode : public ControlNode {
   std::vector<std::uint8_t> completed_;
   std::size_t completed_count_ = 0;
   std::size_t failure_count_ = 0;
+  bool literal_;
+  int max_failures_ = 1;
 };
 
 class IfThenElseNode : public ControlNode {
@@ -579,7 +599,10 @@ class ForceNode : public DecoratorNode {
 
 class RepeatNode : public DecoratorNode {
  public:
-  using DecoratorNode::DecoratorNode;
+  RepeatNode(const std::string& name, const NodeConfig& config)
+      : DecoratorNode(name, config), literal_(isLiteralPort(*this, 0)) {
+    if (literal_) cycles_ = requiredInput<int>(*this, 0);
+  }
   static PortsList providedPorts() {
     return {InputPort<int>("num_cycles",
                            "Repeat a successful child up to N times. Use -1 to create an infinite "
@@ -588,7 +611,7 @@ class RepeatNode : public DecoratorNode {
 
  protected:
   NodeStatus tick() override {
-    const int cycles = requiredInput<int>(*this, 0);
+    const int cycles = literal_ ? cycles_ : requiredInput<int>(*this, 0);
     bool loop = count_ < cycles || cycles == -1;
     setStatus(NodeStatus::kRunning);
     while (loop) {
@@ -627,6 +650,8 @@ class RepeatNode : public DecoratorNode {
 
  private:
   int count_ = 0;
+  bool literal_;
+  int cycles_ = 0;
 };
 
 class RetryNode : public DecoratorNode {

@@ -36,18 +36,16 @@ bool lookupEnum(const EnumTable* enums, const Any& value, std::int64_t& out) {
 }  // namespace detail
 
 TreeNode::TreeNode(std::string name, NodeConfig config)
-    : ctx_(config.context),
-      conditions_(config.conditions.get()),
-      config_(std::move(config)),
-      name_(std::move(name)) {
-  if (ctx_ == nullptr) throw BtError("node '" + name_ + "' built without a tree context");
+    : ctx_(config.context), conditions_(config.conditions.get()) {
+  cold_ = std::make_unique<Cold>(Cold{std::move(config), std::move(name)});
+  if (ctx_ == nullptr) throw BtError("node '" + cold_->name + "' built without a tree context");
 }
 
 TreeNode::~TreeNode() = default;
 
 NodeStatus TreeNode::executeTickWithConditions() {
   const NodeConditions& c = *conditions_;
-  Blackboard& bb = *config_.blackboard;
+  Blackboard& bb = *cold_->config.blackboard;
   NodeStatus status = status_;
   bool decided = false;
   // Pre-conditions, in BehaviorTree.CPP's order (_failureIf, _successIf, _skipIf, _while).
@@ -98,15 +96,15 @@ NodeStatus TreeNode::executeTickWithConditions() {
 void TreeNode::haltNode() {
   halt();
   if (conditions_ != nullptr && conditions_->post[NodeConditions::kOnHalted].valid()) {
-    conditions_->post[NodeConditions::kOnHalted].evaluate(*config_.blackboard, ctx_->enums);
+    conditions_->post[NodeConditions::kOnHalted].evaluate(*cold_->config.blackboard, ctx_->enums);
   }
 }
 
 void TreeNode::notify(NodeStatus previous, NodeStatus status) {
   StatusChange change;
   change.node = this;
-  change.uid = config_.uid;
-  change.path = config_.path;
+  change.uid = cold_->config.uid;
+  change.path = cold_->config.path;
   change.previous = previous;
   change.status = status;
   change.time_ns = ctx_->now_ns;
@@ -114,21 +112,21 @@ void TreeNode::notify(NodeStatus previous, NodeStatus status) {
 }
 
 int TreeNode::portIndex(std::string_view port) const {
-  for (std::size_t i = 0; i < config_.ports.size(); ++i) {
-    if (config_.ports[i].info.name == port) return static_cast<int>(i);
+  for (std::size_t i = 0; i < cold_->config.ports.size(); ++i) {
+    if (cold_->config.ports[i].info.name == port) return static_cast<int>(i);
   }
   return -1;
 }
 
 std::string TreeNode::missingPortMessage(std::string_view port) const {
-  return "node '" + name_ + "' (" + config_.registration_id + ") has no port '" +
+  return "node '" + cold_->name + "' (" + cold_->config.registration_id + ") has no port '" +
          std::string(port) + "'";
 }
 
 std::string TreeNode::portErrorMessage(const PortBinding& port, std::string_view what) const {
   std::string where = port.entry != nullptr ? " (blackboard key '" + port.key + "')" : "";
-  return "node '" + name_ + "' (" + config_.registration_id + "), port '" + port.info.name + "'" +
-         where + ": " + std::string(what);
+  return "node '" + cold_->name + "' (" + cold_->config.registration_id + "), port '" +
+         port.info.name + "'" + where + ": " + std::string(what);
 }
 
 // ---------------------------------------------------------------- StatefulActionNode

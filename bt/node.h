@@ -135,11 +135,11 @@ class TreeNode {
   }
 
   NodeStatus status() const { return status_; }
-  const std::string& name() const { return name_; }
-  const std::string& registrationId() const { return config_.registration_id; }
-  const std::string& fullPath() const { return config_.path; }
-  std::uint16_t uid() const { return config_.uid; }
-  const NodeConfig& config() const { return config_; }
+  const std::string& name() const { return cold_->name; }
+  const std::string& registrationId() const { return cold_->config.registration_id; }
+  const std::string& fullPath() const { return cold_->config.path; }
+  std::uint16_t uid() const { return cold_->config.uid; }
+  const NodeConfig& config() const { return cold_->config; }
   virtual NodeKind kind() const = 0;
   virtual std::size_t childrenCount() const { return 0; }
   virtual TreeNode* child(std::size_t /*index*/) const { return nullptr; }
@@ -196,11 +196,15 @@ class TreeNode {
   template <typename T>
   Result<T> readBinding(const PortBinding& port) const;
 
+  // What a tick touches stays in the first bytes of the node; the rest lives apart.
+  struct Cold {
+    NodeConfig config;
+    std::string name;
+  };
   NodeStatus status_ = NodeStatus::kIdle;
   TreeContext* ctx_;
   const NodeConditions* conditions_;
-  NodeConfig config_;
-  std::string name_;
+  std::unique_ptr<Cold> cold_;
 };
 
 /// A node with children; halt() halts the RUNNING ones (in order) and resets all to IDLE.
@@ -349,21 +353,21 @@ Result<T> TreeNode::readBinding(const PortBinding& port) const {
 
 template <typename T>
 Result<T> TreeNode::getInputAt(std::size_t index) const {
-  return readBinding<T>(config_.ports[index]);
+  return readBinding<T>(cold_->config.ports[index]);
 }
 
 template <typename T>
 Result<T> TreeNode::getInput(std::string_view port) const {
   const int index = portIndex(port);
   if (index < 0) return Result<T>::failure(missingPortMessage(port));
-  return readBinding<T>(config_.ports[static_cast<std::size_t>(index)]);
+  return readBinding<T>(cold_->config.ports[static_cast<std::size_t>(index)]);
 }
 
 template <typename T>
 bool TreeNode::setOutput(std::string_view port, T value) {
   const int index = portIndex(port);
   if (index < 0) return false;
-  PortBinding& binding = config_.ports[static_cast<std::size_t>(index)];
+  PortBinding& binding = cold_->config.ports[static_cast<std::size_t>(index)];
   if (binding.entry == nullptr) return false;
   binding.entry->value = Any(std::move(value));
   ++binding.entry->sequence_id;

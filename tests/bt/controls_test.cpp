@@ -249,3 +249,19 @@ TEST_F(ControlsTest, SwitchTicksTheMatchingCaseAndHaltsThePreviousOne) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+TEST_F(ControlsTest, ParallelThresholdFromTheBlackboardIsReadAtEveryTick) {
+  bb->set("n", 1);
+  Tree t = make(R"(<Parallel success_count="{n}"><Step name="A"/><Step name="B"/></Parallel>)");
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_EQ(rec.take(), (Log{"A:tick"}));
+  bb->set("n", 2);
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_EQ(rec.take(), (Log{"A:tick", "B:tick"}));
+}
+
+}  // namespace
+}  // namespace evb::bt
