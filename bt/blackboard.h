@@ -32,6 +32,7 @@ class Blackboard {
   struct Entry {
     Any value;
     std::type_index declared_type = typeid(void);  // type of the first typed port using it
+    Any (*parse)(std::string_view) = nullptr;      // that port's converter from text
     std::uint64_t sequence_id = 0;                 // incremented by every write
   };
 
@@ -41,7 +42,11 @@ class Blackboard {
   Entry* getEntry(std::string_view key);
   const Entry* getEntry(std::string_view key) const;
   /// The entry of `key`, created (where remapping says) if it does not exist.
-  Entry* createEntry(std::string_view key, std::type_index declared_type = typeid(void));
+  Entry* createEntry(std::string_view key, std::type_index declared_type = typeid(void),
+                     Any (*parse)(std::string_view) = nullptr);
+  /// `value`, converted to the entry's declared type when it is a text and the entry is typed
+  /// (what SetBlackboard and script assignments do, as in BehaviorTree.CPP); throws BtError.
+  static Any convertForEntry(const Entry& entry, Any value);
 
   /// Writes a value (creating the entry).
   void set(std::string_view key, Any value);
@@ -69,7 +74,8 @@ class Blackboard {
  private:
   explicit Blackboard(Ptr parent) : parent_(std::move(parent)) {}
   std::shared_ptr<Entry> findShared(std::string_view key) const;
-  std::shared_ptr<Entry> createShared(std::string_view key, std::type_index type);
+  std::shared_ptr<Entry> createShared(std::string_view key, std::type_index type,
+                                      Any (*parse)(std::string_view));
 
   struct Slot {
     std::shared_ptr<Entry> entry;

@@ -979,6 +979,7 @@ class SetBlackboardNode : public SyncActionNode {
     if (out.empty()) return NodeStatus::kFailure;
     Blackboard::Entry* dst = bb.createEntry(key);
     // A text written into a typed entry is converted to that entry's type.
+    out = Blackboard::convertForEntry(*dst, std::move(out));
     if (out.isString() && !dst->value.empty() && dst->value.isNumber()) {
       Any converted;
       if (dst->value.kind() == Any::Kind::kInt) {

@@ -309,22 +309,28 @@ std::shared_ptr<Blackboard::Entry> Blackboard::findShared(std::string_view key) 
 }
 
 std::shared_ptr<Blackboard::Entry> Blackboard::createShared(std::string_view key,
-                                                            std::type_index type) {
-  if (!key.empty() && key.front() == '@') return root().createShared(key.substr(1), type);
+                                                            std::type_index type,
+                                                            Any (*parse)(std::string_view)) {
+  if (!key.empty() && key.front() == '@') return root().createShared(key.substr(1), type, parse);
   const auto it = storage_.find(key);
   if (it != storage_.end()) {
-    if (it->second.entry->declared_type == typeid(void)) it->second.entry->declared_type = type;
+    Entry& entry = *it->second.entry;
+    if (entry.declared_type == typeid(void)) {
+      entry.declared_type = type;
+      entry.parse = parse;
+    }
     return it->second.entry;
   }
   Slot slot;
   const auto remap = remapping_.find(key);
   if (parent_ != nullptr && remap != remapping_.end()) {
-    slot.entry = parent_->createShared(remap->second, type);
+    slot.entry = parent_->createShared(remap->second, type, parse);
   } else if (parent_ != nullptr && autoremap_ && !key.empty() && key.front() != '_') {
-    slot.entry = parent_->createShared(key, type);
+    slot.entry = parent_->createShared(key, type, parse);
   } else {
     slot.entry = std::make_shared<Entry>();
     slot.entry->declared_type = type;
+    slot.entry->parse = parse;
     slot.local = true;
   }
   auto entry = slot.entry;
@@ -336,8 +342,16 @@ Blackboard::Entry* Blackboard::getEntry(std::string_view key) { return findShare
 const Blackboard::Entry* Blackboard::getEntry(std::string_view key) const {
   return findShared(key).get();
 }
-Blackboard::Entry* Blackboard::createEntry(std::string_view key, std::type_index declared_type) {
-  return createShared(key, declared_type).get();
+Blackboard::Entry* Blackboard::createEntry(std::string_view key, std::type_index declared_type,
+                                           Any (*parse)(std::string_view)) {
+  return createShared(key, declared_type, parse).get();
+}
+
+Any Blackboard::convertForEntry(const Entry& entry, Any value) {
+  if (!value.isString() || entry.parse == nullptr || entry.declared_type == typeid(std::string)) {
+    return value;
+  }
+  return entry.parse(*value.stringPtr());
 }
 
 void Blackboard::set(std::string_view key, Any value) {

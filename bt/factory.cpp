@@ -488,7 +488,7 @@ class Builder {
       return false;
     }
     if (!binding.key.empty()) {
-      binding.entry = bb->createEntry(binding.key, binding.info.type);
+      binding.entry = bb->createEntry(binding.key, binding.info.type, binding.info.parse);
       return true;
     }
     if (binding.info.is_enum) {

@@ -334,6 +334,18 @@ struct Assignment : Script::Expr {
     if (value.empty()) runtimeError("the right side of the assignment to '" + key + "' is empty");
     Any& dst = entry->value;
     if (op == AssignOp::kCreate || op == AssignOp::kExisting) {
+      if (value.isString() && dst.empty() && entry->parse != nullptr) {
+        // A text into an entry typed by a port: convert it with that port's converter.
+        Any converted;
+        try {
+          converted = Blackboard::convertForEntry(*entry, value);
+        } catch (const BtError& e) {
+          runtimeError("can not assign '" + *value.stringPtr() + "' to '" + key + "': " + e.what());
+        }
+        dst = std::move(converted);
+        ++entry->sequence_id;
+        return dst;
+      }
       storeInto(dst, value, key);
     } else {
       if (dst.empty()) runtimeError("'" + key + "' is not set; it can not be updated");

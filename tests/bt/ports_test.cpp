@@ -149,3 +149,19 @@ TEST_F(PortsTest, SubTreeRemappingAutoremapAndIsolation) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+TEST_F(PortsTest, TextWrittenIntoATypedEntryIsConverted) {
+  Tree t = make(R"(<Sequence><SetBlackboard value="7" output_key="n"/><Script code="p = '1;2'"/>
+                   <PortUser point="{p}" count="{n}"/></Sequence>)");
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_EQ(bb->getEntry("n")->value.kind(), Any::Kind::kInt);  // typed by the int port
+  EXPECT_EQ(PortUser::last_count, 7);
+  EXPECT_DOUBLE_EQ(bb->get<Point2>("p")->y, 2.0);  // stored as a Point2, not as text
+  EXPECT_EQ(bb->getEntry("p")->value.kind(), Any::Kind::kOther);
+}
+
+}  // namespace
+}  // namespace evb::bt
