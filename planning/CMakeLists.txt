@@ -10,6 +10,8 @@ target_sources(evb_planning PRIVATE
   arm_planner.cpp
   part_geometry.cpp
   trajectory_timing.cpp
+  grasp_planner.cpp
+  place_planner.cpp
 )
 
 # Navigation (occupancy map, costmap, A*, elastic band, path tracker, AMCL, navigator).

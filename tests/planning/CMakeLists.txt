@@ -2,6 +2,7 @@
 evb_add_test_suite(evb_planning_arm_tests unit
   SOURCES
     kinematics_test.cpp
+    arm_collision_test.cpp
   LIBS evb_planning)
 
 # Navigation: costmap, A*, elastic band, AMCL and the navigator on a test-only 2D workstation

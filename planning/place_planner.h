@@ -1,0 +1,50 @@
+// Placing a held part into its class's bin: a release pose above the bin (the part level and
+// aligned with the bin), reached by an orientation-constrained motion so the part never flips.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "planning/grasp_planner.h"
+
+namespace evb::planning {
+
+/// A place problem: the bin (pose of its footprint centre on the floor, yaw about z; outer size)
+/// and the held part (geometry, where it sits on the cup, its scene body).
+struct PlaceRequest {
+  Eigen::Isometry3d X_W_bin = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d bin_size_m = Eigen::Vector3d(0.6, 0.4, 0.5);
+  PartGeometry part;
+  Eigen::Isometry3d X_EO = Eigen::Isometry3d::Identity();
+  int part_body_id = -1;
+  ArmConfig q_start = ArmConfig::Zero();
+  double release_clearance_m = 0.08;  // part bottom above the bin rim at release
+};
+
+/// The motion to the release pose (vacuum off at its end) or why there is none.
+struct PlacePlan {
+  ArmFailure failure = ArmFailure::kNone;
+  std::string message;
+  ArmConfig q_release = ArmConfig::Zero();
+  Eigen::Isometry3d X_WE_release = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WO_release = Eigen::Isometry3d::Identity();
+  std::vector<ArmSegment> segments;  // "to_release"
+  double max_tilt_rad = 0.0;
+  double total_time_s = 0.0;
+  bool ok() const { return failure == ArmFailure::kNone; }
+};
+
+/// Plans release motions on a CollisionModel; attaches the part for the call and detaches it
+/// before returning. The model's base pose (beside the bin) and scene are used as they are.
+class PlacePlanner {
+ public:
+  PlacePlanner(CollisionModel& model, GraspOptions options = {});
+  PlacePlan plan(const PlaceRequest& request) const;
+
+ private:
+  CollisionModel& model_;
+  GraspOptions options_;
+  ArmPlanner planner_;
+  TrajectoryTiming timing_;
+};
+
+}  // namespace evb::planning
