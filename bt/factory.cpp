@@ -681,6 +681,8 @@ std::vector<Diagnostic> Factory::validateText(const std::string& xml, const std:
     }
   } catch (const BtError& e) {
     for (const Diagnostic& d : e.diagnostics()) diagnostics.push_back(d);
+  } catch (const std::exception& e) {
+    diagnostics.push_back({file_name, 0, "", e.what()});
   }
   return diagnostics;
 }

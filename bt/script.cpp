@@ -2,6 +2,7 @@
 #include "bt/script.h"
 
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -446,7 +447,12 @@ class Parser {
           j += 2;
           while (j < n && std::isxdigit(static_cast<unsigned char>(code_[j]))) ++j;
           t.text = std::string(code_.substr(i, j - i));
-          t.value = Any(static_cast<std::int64_t>(std::stoll(t.text, nullptr, 16)));
+          std::int64_t hex = 0;
+          const auto [end, ec] =
+              std::from_chars(t.text.data() + 2, t.text.data() + t.text.size(), hex, 16);
+          if (ec != std::errc() || end != t.text.data() + t.text.size())
+            fail(t, "bad hexadecimal number");
+          t.value = Any(hex);
         } else {
           while (j < n && std::isdigit(static_cast<unsigned char>(code_[j]))) ++j;
           if (j < n && code_[j] == '.' && !(j + 1 < n && code_[j + 1] == '.')) {
@@ -464,10 +470,10 @@ class Parser {
             }
           }
           t.text = std::string(code_.substr(i, j - i));
-          if (real) {
-            t.value = Any(detail::parseDouble(t.text));
-          } else {
-            t.value = Any(detail::parseInt(t.text));
+          try {
+            t.value = real ? Any(detail::parseDouble(t.text)) : Any(detail::parseInt(t.text));
+          } catch (const BtError& e) {
+            fail(t, e.what());
           }
         }
         if (j < n && (std::isalpha(static_cast<unsigned char>(code_[j])) || code_[j] == '_')) {

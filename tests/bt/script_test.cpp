@@ -76,7 +76,8 @@ TEST_F(ScriptTest, EnumsAndRootKeys) {
 }
 
 TEST_F(ScriptTest, ParseErrorsNameTheColumn) {
-  for (const char* bad : {"a := ", "1 +", "'open", "3 = 4", "(1 + 2", "a $ b", ""}) {
+  for (const char* bad : {"a := ", "1 +", "'open", "3 = 4", "(1 + 2", "a $ b", "",
+                          "0xFFFFFFFFFFFFFFFFFFFF", "99999999999999999999", "2x"}) {
     try {
       Script::parse(bad);
       FAIL() << "expected a parse error for: " << bad;

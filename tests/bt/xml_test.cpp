@@ -213,3 +213,62 @@ TEST_F(XmlTest, ExampleFilesValidate) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST_F(XmlTest, BrokenFilesNeverCrash) {
+  // Deterministic mutations of the example files: byte flips, cuts and insertions.
+  std::vector<std::string> seeds;
+  for (const char* name : {"sort_cycle.xml", "run_demo.xml"}) {
+    seeds.push_back(readText(std::string(EVB_SOURCE_ROOT) + "/assets/trees/examples/" + name));
+  }
+  const std::string alphabet = "<>/=\"{}' ;:-+*&!?()0123456789abcxyzID_";
+  std::uint64_t state = 12345;
+  auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::size_t>(state >> 33);
+  };
+  int rejected = 0;
+  for (int i = 0; i < 400; ++i) {
+    std::string text = seeds[static_cast<std::size_t>(i) % seeds.size()];
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int e = 0; e < edits; ++e) {
+      const std::size_t at = next() % text.size();
+      switch (next() % 3) {
+        case 0:
+          text[at] = alphabet[next() % alphabet.size()];
+          break;
+        case 1:
+          text.erase(at, 1 + next() % 20);
+          break;
+        default:
+          text.insert(at, 1, alphabet[next() % alphabet.size()]);
+      }
+      if (text.empty()) text = "<";
+    }
+    std::vector<Diagnostic> errors;
+    EXPECT_NO_THROW(errors = factory->validateText(text, "fuzz.xml"));
+    if (errors.empty()) {
+      // A mutated file that is still valid must also build and run without crashing.
+      try {
+        Tree t = factory->createTreeFromText(text);
+        t.runToCompletion(50);
+      } catch (const BtError&) {
+        // a runtime error (a script on a missing key, ...) is a fine outcome
+      }
+    } else {
+      ++rejected;
+      for (const Diagnostic& d : errors) EXPECT_FALSE(d.message.empty());
+    }
+  }
+  EXPECT_GT(rejected, 200);
+}
+
+}  // namespace
+}  // namespace evb::bt
