@@ -69,6 +69,7 @@ struct CameraRays {
       rh.ray.id[k] = static_cast<unsigned>(k);
       rh.ray.flags[k] = 0;
       rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[k] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
     }
   }
@@ -161,6 +162,11 @@ void RgbdCamera::render(const EmbreeScene& scene, const Eigen::Isometry3d& X_WC,
     const int v0 = band * kTile;
     // One noise stream per band: the same pixels get the same noise whatever thread renders them.
     GaussianSource gauss(seed, frame_number, static_cast<std::uint64_t>(band));
+    struct {
+      unsigned inst = RTC_INVALID_GEOMETRY_ID - 1, geom = RTC_INVALID_GEOMETRY_ID - 1, prim = 0;
+      std::uint8_t rgb[3] = {0, 0, 0};
+      std::int32_t body_id = -1;
+    } last;
     for (int tx = 0; tx < tiles_x; ++tx) {
       const int u0 = tx * kTile;
       rays.fill(rh, valid, u0, v0);
@@ -170,35 +176,51 @@ void RgbdCamera::render(const EmbreeScene& scene, const Eigen::Isometry3d& X_WC,
         const int u = u0 + (k & 3);
         const int v = v0 + (k >> 2);
         const std::size_t p = static_cast<std::size_t>(v) * in.width + u;
-        const EmbreeScene::HitTarget* target =
-            rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID
-                ? nullptr
-                : scene.target(rh.hit.instID[0][k], rh.hit.geomID[k]);
-        if (target == nullptr) {
-          rgb[3 * p] = bg[0];
-          rgb[3 * p + 1] = bg[1];
-          rgb[3 * p + 2] = bg[2];
+        const unsigned inst = rh.hit.instID[0][k];
+        const unsigned geom = rh.hit.geomID[k];
+        const unsigned prim = rh.hit.primID[k];
+        // Flat shading: every pixel on one triangle (seen from one side) has the same colour, and
+        // neighbouring pixels mostly hit the same triangle, so reuse the last result.
+        if (geom != last.geom || prim != last.prim || inst != last.inst) {
+          last.inst = inst;
+          last.geom = geom;
+          last.prim = prim;
+          const EmbreeScene::HitTarget* target =
+              geom == RTC_INVALID_GEOMETRY_ID ? nullptr : scene.target(inst, geom);
+          if (target == nullptr) {
+            last.rgb[0] = bg[0];
+            last.rgb[1] = bg[1];
+            last.rgb[2] = bg[2];
+            last.body_id = -1;
+          } else {
+            // Object-space geometric normal to W, turned to face the camera.
+            const std::array<float, 9>& R = scene.rotation(inst);
+            const float gx = rh.hit.Ng_x[k], gy = rh.hit.Ng_y[k], gz = rh.hit.Ng_z[k];
+            float nx = R[0] * gx + R[1] * gy + R[2] * gz;
+            float ny = R[3] * gx + R[4] * gy + R[5] * gz;
+            float nz = R[6] * gx + R[7] * gy + R[8] * gz;
+            const float facing = nx * rh.ray.dir_x[k] + ny * rh.ray.dir_y[k] + nz * rh.ray.dir_z[k];
+            const float inv_len =
+                (facing > 0.f ? -1.f : 1.f) / std::sqrt(nx * nx + ny * ny + nz * nz);
+            nx *= inv_len;
+            ny *= inv_len;
+            nz *= inv_len;
+            const float lambert = std::max(0.f, nx * lx + ny * ly + nz * lz);
+            const float shade = ambient + (1.f - ambient) * lambert;
+            last.rgb[0] = srgb(target->color.r * shade);
+            last.rgb[1] = srgb(target->color.g * shade);
+            last.rgb[2] = srgb(target->color.b * shade);
+            last.body_id = target->body_id;
+          }
+        }
+        rgb[3 * p] = last.rgb[0];
+        rgb[3 * p + 1] = last.rgb[1];
+        rgb[3 * p + 2] = last.rgb[2];
+        if (ids) ids[p] = last.body_id;
+        if (geom == RTC_INVALID_GEOMETRY_ID) {
           depth[p] = 0.f;
-          if (ids) ids[p] = -1;
           continue;
         }
-        // Object-space geometric normal to W, turned to face the camera.
-        const std::array<float, 9>& R = scene.rotation(rh.hit.instID[0][k]);
-        const float gx = rh.hit.Ng_x[k], gy = rh.hit.Ng_y[k], gz = rh.hit.Ng_z[k];
-        float nx = R[0] * gx + R[1] * gy + R[2] * gz;
-        float ny = R[3] * gx + R[4] * gy + R[5] * gz;
-        float nz = R[6] * gx + R[7] * gy + R[8] * gz;
-        const float facing = nx * rh.ray.dir_x[k] + ny * rh.ray.dir_y[k] + nz * rh.ray.dir_z[k];
-        const float inv_len = (facing > 0.f ? -1.f : 1.f) / std::sqrt(nx * nx + ny * ny + nz * nz);
-        nx *= inv_len;
-        ny *= inv_len;
-        nz *= inv_len;
-        const float lambert = std::max(0.f, nx * lx + ny * ly + nz * lz);
-        const float shade = ambient + (1.f - ambient) * lambert;
-        rgb[3 * p] = srgb(target->color.r * shade);
-        rgb[3 * p + 1] = srgb(target->color.g * shade);
-        rgb[3 * p + 2] = srgb(target->color.b * shade);
-        if (ids) ids[p] = target->body_id;
         // The ray direction has z = 1 in C, so the hit distance t is the depth z.
         float z = rh.ray.tfar[k];
         if (z < min_depth || z > max_depth) {

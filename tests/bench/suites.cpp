@@ -6,6 +6,7 @@ namespace evb::bench {
 const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> suites = {
       {"bt", &runBtBench},
+      {"sensors", &runSensorsBench},
   };
   return suites;
 }

@@ -8,5 +8,7 @@
 namespace evb::bench {
 
 void runBtBench(const Options& options, std::vector<Figure>& figures);
+void runSensorsBench(const Options& options, std::vector<Figure>& figures);
+void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench

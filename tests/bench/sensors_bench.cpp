@@ -1,0 +1,117 @@
+// Sensors benchmark: full RGB-D frames per second on both cores, laser sweeps per second, our
+// camera's ray rate against a bare rtcIntersect16 loop over the same rays (Embree's own figure).
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <ctime>
+#include <string>
+#include <thread>
+
+#include "sim/sensors.h"
+#include "tests/bench/suites.h"
+#include "tests/sim/sensors_test_scene.h"
+
+namespace evb::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Calls per wall-clock second and per CPU second of this process (all its threads): the second
+// stays meaningful when other jobs share the cores.
+struct Rate {
+  double per_s = 0.0;
+  double per_cpu_s = 0.0;
+};
+
+// Runs `body` repeatedly for at least min_s seconds (and min_reps times).
+template <typename F>
+Rate rate(double min_s, int min_reps, F&& body) {
+  for (int i = 0; i < 3; ++i) body(i);  // warm-up
+  const Clock::time_point start = Clock::now();
+  const double cpu_start = processCpuSeconds();
+  int reps = 0;
+  while (reps < min_reps || secondsSince(start) < min_s) body(reps++);
+  return {reps / secondsSince(start), reps / (processCpuSeconds() - cpu_start)};
+}
+
+double loadAverage() {
+  double load[1] = {0.0};
+  return getloadavg(load, 1) == 1 ? load[0] : -1.0;
+}
+
+}  // namespace
+
+void runSensorsBench(const Options& options, std::vector<Figure>& figures) {
+  const double min_s = options.quick ? 0.3 : 2.0;
+  sim::SceneGeometry scene = sim::testing::workstationScene();
+  const Eigen::Isometry3d X_WC = sim::testing::lookAtTablePose();
+  const std::string scene_note = "hand-built workstation";
+
+  sim::Sensors sensors;
+  sensors.sync(scene);
+  sim::RgbdFrame frame;
+  const double pixels = 640.0 * 480.0;
+  // A part and the arm link move every frame, so each frame pays for a sync as in a run.
+  std::size_t moving = 0;
+  for (std::size_t i = 0; i < scene.bodies.size(); ++i) {
+    if (scene.bodies[i].kind == sim::BodyKind::kPart) moving = i;
+  }
+  const Rate camera_fps = rate(min_s, 20, [&](int i) {
+    scene.bodies[moving].X_WB.translation().z() = 0.55 + 0.001 * (i % 10);
+    scene.bodies[moving].pose_version++;
+    scene.time_s += 1.0 / 15;
+    sensors.sync(scene);
+    sensors.renderRgbd(X_WC, scene.time_s, frame);
+  });
+  std::size_t valid = 0;
+  for (float z : frame.depth_m) valid += z > 0.f;
+  const Rate bare_fps =
+      rate(min_s, 20, [&](int) { sensors.camera().traceBare(sensors.embreeScene(), X_WC); });
+
+  sim::RgbdCameraOptions one_core;
+  one_core.threads = 1;
+  sim::RgbdCamera camera_1(one_core);
+  const Rate camera_fps_1 =
+      rate(min_s, 10, [&](int i) { camera_1.render(sensors.embreeScene(), X_WC, i, frame); });
+  const Rate bare_fps_1 =
+      rate(min_s, 10, [&](int) { camera_1.traceBare(sensors.embreeScene(), X_WC); });
+
+  // Lasers: one sweep of 541 beams on one core, the base in the aisle facing the table.
+  sim::LaserScan scan;
+  const Eigen::Isometry3d X_WB = sim::testing::planarPose(0.0, -1.3, 0.0, 0.0);
+  const Rate scans_per_s = rate(min_s, 200, [&](int i) {
+    sensors.scanLaser(static_cast<std::size_t>(i % 2), X_WB, i * 0.08, scan);
+  });
+
+  figures.push_back({"camera_fps", camera_fps.per_s, "frames/s", ">= 100"});
+  figures.push_back({"camera_fps_1core", camera_fps_1.per_s, "frames/s", ""});
+  figures.push_back({"camera_frames_per_cpu_s", camera_fps.per_cpu_s, "frames/cpu-s", ""});
+  figures.push_back({"embree_mrays_per_s", camera_fps.per_s * pixels / 1e6, "Mrays/s", ""});
+  figures.push_back({"embree_bare_mrays_per_s", bare_fps.per_s * pixels / 1e6, "Mrays/s", ""});
+  figures.push_back({"embree_bare_mrays_per_s_1core", bare_fps_1.per_s * pixels / 1e6, "Mrays/s",
+                     "~60 (DEPENDENCIES.md)"});
+  figures.push_back(
+      {"embree_bare_mrays_per_cpu_s", bare_fps_1.per_cpu_s * pixels / 1e6, "Mrays/cpu-s", ""});
+  figures.push_back({"camera_vs_bare_embree_ratio", camera_fps.per_s / bare_fps.per_s, "", ""});
+  figures.push_back(
+      {"camera_vs_bare_embree_ratio_cpu", camera_fps_1.per_cpu_s / bare_fps_1.per_cpu_s, "", ""});
+  figures.push_back({"camera_valid_depth_fraction", static_cast<double>(valid) / pixels, "", ""});
+  figures.push_back({"laser_scans_per_s", scans_per_s.per_s, "scans/s", ">= 5000"});
+  figures.push_back({"laser_scans_per_cpu_s", scans_per_s.per_cpu_s, "scans/cpu-s", ""});
+  figures.push_back({"laser_mrays_per_s", scans_per_s.per_s * 541 / 1e6, "Mrays/s", ""});
+  figures.push_back(
+      {"host_load_average_1min", loadAverage(), "", "figures are shared-core if > 2"});
+  (void)scene_note;
+}
+
+}  // namespace evb::bench
