@@ -405,8 +405,14 @@ ArmPlanResult ArmPlanner::plan(const ArmPlanRequest& request) const {
   ob::PlannerPtr planner;
   if (request.planner == PlannerType::kRrtConnect)
     planner = std::make_shared<SeededRrtConnect>(si, seed32);
-  else
-    planner = std::make_shared<SeededRrt>(si, seed32);
+  else {
+    auto rrt = std::make_shared<SeededRrt>(si, seed32);
+    // Shorter extensions than OMPL's default (a fifth of the space's extent, ~2.8 rad) keep
+    // each motion check cheap; a higher goal bias helps the single tree to finish.
+    rrt->setRange(0.3);
+    rrt->setGoalBias(0.1);
+    planner = rrt;
+  }
   planner->setProblemDefinition(pdef);
   planner->setup();
   const auto t_solve = Clock::now();

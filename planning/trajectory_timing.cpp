@@ -62,7 +62,9 @@ Grid buildGrid(const std::vector<ArmConfig>& raw, double max_blend, double step)
     const ArmConfig from = path[k] + a * dir, to = path[k + 1] - b * dir;
     const double straight = len - a - b;
     const int n = std::max(2, static_cast<int>(std::ceil(straight / step)));
-    for (int i = 1; i <= n; ++i) appendPoint(g, from + (to - from) * (double(i) / n), false);
+    // After a blend the straight part starts at the blend's end point B.
+    for (int i = a > 0.0 ? 0 : 1; i <= n; ++i)
+      appendPoint(g, from + (to - from) * (double(i) / n), false);
     if (k + 2 == m) break;
     const bool corner =
         !(std::abs(
@@ -92,21 +94,12 @@ std::vector<ArmConfig> TrajectoryTiming::blendedPath(const std::vector<ArmConfig
   return buildGrid(path, max_blend_rad, step_rad).q;
 }
 
-JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
-                                       const TimingOptions& options) const {
+namespace {
+
+// The fastest profile on the grid for the given limits, sampled every sample_dt_s.
+JointTrajectory profile(const Grid& g, const ArmConfig& v_lim, const ArmConfig& a_lim,
+                        double sample_dt_s) {
   JointTrajectory out;
-  const Grid g = buildGrid(path, options.max_blend_rad, options.path_step_rad);
-  if (g.q.empty()) return out;
-  if (g.q.size() == 1) {
-    out.times_s = {0.0};
-    out.positions = {g.q[0]};
-    out.velocities = {ArmConfig::Zero()};
-    return out;
-  }
-  const ArmConfig v_lim =
-      limits_.max_velocity_radps * std::clamp(options.velocity_scale, 1e-3, 1.0);
-  const ArmConfig a_lim =
-      limits_.max_accel_radps2 * std::clamp(options.acceleration_scale, 1e-3, 1.0);
   const std::size_t n = g.q.size();
   constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -156,7 +149,7 @@ JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
   }
 
   const double total = t.back();
-  const double dt = options.sample_dt_s > 0.0 ? options.sample_dt_s : 0.01;
+  const double dt = sample_dt_s > 0.0 ? sample_dt_s : 0.01;
   const std::size_t samples = static_cast<std::size_t>(std::ceil(total / dt - 1e-9)) + 1;
   std::size_t i = 0;
   for (std::size_t k = 0; k < samples; ++k) {
@@ -171,6 +164,48 @@ JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
   }
   // The last sample is the path's end at rest.
   out.positions.back() = g.q.back();
+  return out;
+}
+
+// Largest ratio of a sampled (finite-difference) joint acceleration to its limit.
+double accelerationRatio(const JointTrajectory& t, const ArmConfig& a_lim) {
+  double ratio = 0.0;
+  for (std::size_t k = 1; k < t.times_s.size(); ++k) {
+    const double dt = t.times_s[k] - t.times_s[k - 1];
+    if (dt <= 0.0) continue;
+    ratio = std::max(
+        ratio,
+        ((t.velocities[k] - t.velocities[k - 1]).cwiseAbs() / dt).cwiseQuotient(a_lim).maxCoeff());
+  }
+  return ratio;
+}
+
+}  // namespace
+
+JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
+                                       const TimingOptions& options) const {
+  JointTrajectory out;
+  const Grid g = buildGrid(path, options.max_blend_rad, options.path_step_rad);
+  if (g.q.empty()) return out;
+  if (g.q.size() == 1) {
+    out.times_s = {0.0};
+    out.positions = {g.q[0]};
+    out.velocities = {ArmConfig::Zero()};
+    return out;
+  }
+  const ArmConfig v_lim =
+      limits_.max_velocity_radps * std::clamp(options.velocity_scale, 1e-3, 1.0);
+  const ArmConfig a_lim =
+      limits_.max_accel_radps2 * std::clamp(options.acceleration_scale, 1e-3, 1.0);
+  // The grid profile bounds the acceleration at grid points; what the controller sees is the
+  // sampled trajectory, so check that and tighten the profile's limits if it overshoots.
+  ArmConfig a_profile = a_lim;
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    out = profile(g, v_lim, a_profile, options.sample_dt_s);
+    const double ratio = accelerationRatio(out, a_lim);
+    if (ratio <= 1.0) break;
+    a_profile /= ratio * 1.02;
+  }
   return out;
 }
 

@@ -3,6 +3,8 @@ evb_add_test_suite(evb_planning_arm_tests unit
   SOURCES
     kinematics_test.cpp
     arm_collision_test.cpp
+    arm_planner_test.cpp
+    arm_timing_test.cpp
   LIBS evb_planning)
 
 # Navigation: costmap, A*, elastic band, AMCL and the navigator on a test-only 2D workstation
@@ -13,4 +15,6 @@ evb_add_test_suite(evb_nav_tests unit
     costmap_test.cpp
     astar_test.cpp
     nav_navigator_test.cpp
+    eband_test.cpp
+    amcl_test.cpp
   LIBS evb_planning)
