@@ -22,6 +22,27 @@ SensorsOptions SensorsOptions::kmrIiwaDefaults() {
   return options;
 }
 
+SensorsOptions SensorsOptions::fromSpecs(const CameraSpec& camera,
+                                         const std::vector<LaserSpec>& lasers, std::uint64_t seed) {
+  SensorsOptions options;
+  options.seed = seed;
+  options.camera.intrinsics = camera.intrinsics;
+  options.camera.depth_noise_coeff = camera.depth_noise_coeff;
+  for (const LaserSpec& spec : lasers) {
+    LaserScannerOptions laser;
+    laser.frame = spec.frame;
+    laser.beams = spec.beams;
+    laser.fov_rad = spec.fov_rad;
+    laser.rate_hz = spec.rate_hz;
+    laser.range_min_m = spec.range_min_m;
+    laser.range_max_m = spec.range_max_m;
+    laser.range_noise_sigma_m = spec.range_noise_sigma_m;
+    laser.X_BL = spec.X_BL;
+    options.lasers.push_back(laser);
+  }
+  return options;
+}
+
 Sensors::Sensors(SensorsOptions options) : scene_(std::make_unique<EmbreeScene>()) {
   options.camera.seed = options.seed;
   camera_ = std::make_unique<RgbdCamera>(options.camera);

@@ -9,6 +9,7 @@
 
 #include "sim/laser_scanner.h"
 #include "sim/rgbd_camera.h"
+#include "sim/robot_model.h"
 #include "sim/types.h"
 
 namespace evb::sim {
@@ -25,6 +26,9 @@ struct SensorsOptions {
   /// (0.464, -0.256, 0.117) yaw -45 deg ("laser_front") and (-0.464, 0.256, 0.117) yaw 135 deg
   /// ("laser_rear") in base_link.
   static SensorsOptions kmrIiwaDefaults();
+  /// From the robot's specs (RobotModel::camera() and RobotModel::lasers()).
+  static SensorsOptions fromSpecs(const CameraSpec& camera, const std::vector<LaserSpec>& lasers,
+                                  std::uint64_t seed);
 };
 
 /// Owns the Embree mirror and the sensors. Call sync() with the World's SceneGeometry before
