@@ -232,6 +232,9 @@ GraspPlan GraspPlanner::plan(const GraspRequest& request) const {
     up.start = a.q_grasp;
     up.X_BE_goal = a.X_BE_grasp;
     up.X_BE_goal.translation() -= options_.approach_distance_m * a.X_BE_grasp.linear().col(2);
+    // A part next to a tray wall rises along it: the lift checks real contact (the held part
+    // included after the first contact_zone_m); the margin applies again from its end on.
+    up.check.use_margin = false;
     up.contact_check = lift_contact;
     up.contact_at_start = true;
     up.contact_zone_m = options_.contact_zone_m;

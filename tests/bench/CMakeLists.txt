@@ -3,6 +3,7 @@ add_library(evb_bench STATIC
   suites.cpp
   bt_bench.cpp
   sensors_bench.cpp
+  arm_bench.cpp
 )
 evb_warnings(evb_bench)
 target_include_directories(evb_bench PUBLIC ${CMAKE_SOURCE_DIR})

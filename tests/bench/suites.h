@@ -10,5 +10,6 @@ namespace evb::bench {
 void runBtBench(const Options& options, std::vector<Figure>& figures);
 void runSensorsBench(const Options& options, std::vector<Figure>& figures);
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
+void runArmBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench

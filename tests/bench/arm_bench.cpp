@@ -1,0 +1,156 @@
+// Arm planning figures (issue 8): over grasp targets sampled on the tray, each planned from the
+// nearest candidate base pose on the part's side, starting at LookAtTable: IK time, RRTConnect
+// time to the pre-grasp, grasp plan success over reachable targets, and the largest cup tilt along
+// the executed (densely sampled) constrained lift. Uses the LAYOUT.md test scene until the
+// scenario files exist. Also RRT (single tree, the paper's planner) on a subset, to compare.
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "planning/grasp_planner.h"
+#include "planning/kinematics.h"
+#include "planning/part_geometry.h"
+#include "tests/bench/suites.h"
+#include "tests/planning/arm_test_scene.h"
+
+namespace evb::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5));
+  return v[i];
+}
+
+}  // namespace
+
+void runArmBench(const Options& options, std::vector<Figure>& figures) {
+  using namespace evb::planning;
+  const Kinematics kin = Kinematics::fromSourceRoot(options.source_root);
+  const auto geometry = loadPartGeometries(options.source_root + "/assets/parts/catalog.json");
+  const planning::testing::ArmTestScene scene =
+      planning::testing::makeArmTestScene(geometry, false);
+  const ArmConfig look = Eigen::Map<const ArmConfig>(scene.look_at_table_rad.data());
+  CollisionModel model(kin);
+  GraspPlanner grasp(model);
+
+  const int n_targets = options.quick ? 30 : 200;
+  const int n_rrt = options.quick ? 5 : 40;
+  std::mt19937_64 rng(2021);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // The arm's home (kmr_iiwa.json arm.home_rad) points away from the table: from there the free
+  // motion to the pre-grasp needs a real plan, unlike from LookAtTable just above the tray.
+  ArmConfig home;
+  home << 0.0, -0.5, 0.0, 1.6, 0.0, -1.0, 0.0;
+  std::vector<double> ik_ms, look_ms, home_ms, grasp_ms, rrt_single_ms;
+  int reachable = 0, planned = 0, direct = 0, rrt_single_tried = 0, rrt_single_ok = 0;
+  int home_tried = 0, home_ok = 0;
+  double max_tilt = 0.0;
+  for (int t = 0; t < n_targets; ++t) {
+    // A part of a random class, lying flat at a random pose on the tray floor.
+    const sim::PartClass c = sim::kAllPartClasses[rng() % 4];
+    const PartGeometry& g = geometry.at(c);
+    const double half_diag = 0.5 * g.grasp_face_size_m.norm();
+    const Eigen::Vector2d range = scene.tray_inner_half - Eigen::Vector2d::Constant(half_diag);
+    const double x = (2 * u(rng) - 1) * std::max(0.0, range.x());
+    const double y = (2 * u(rng) - 1) * std::max(0.0, range.y());
+    const Eigen::Isometry3d X_WO =
+        planning::testing::partPose(x, y, scene.tray_top_z, (2 * u(rng) - 1) * M_PI);
+    sim::SceneGeometry world = scene.scene;
+    sim::SceneBody body;
+    body.id = 900;
+    body.name = std::string(sim::toString(c)) + "_1";
+    body.kind = sim::BodyKind::kPart;
+    body.shapes = g.shapes_O;
+    body.X_WB = X_WO;
+    world.bodies.push_back(body);
+    model.setScene(world);
+    const sim::Pose2 base = scene.nearestBasePose(X_WO.translation());
+    model.setBasePose(base);
+
+    // IK alone: the cup on the face centre, collision-free in contact.
+    CheckOptions contact;
+    contact.use_margin = false;
+    contact.ignored_body_ids = {body.id};
+    IkOptions ik;
+    ik.free_axis_rotation = true;
+    const Eigen::Isometry3d X_BE =
+        model.X_WB().inverse() * GraspPlanner::cupPoseAt(X_WO, X_WO * g.grasp_face_center_O);
+    auto t0 = Clock::now();
+    kin.solveIk(X_BE, look, ik, [&](const ArmConfig& q) { return model.isValid(q, contact); });
+    ik_ms.push_back(msSince(t0));
+
+    const Reachability r = grasp.isReachable(X_WO, g, body.id, base, look);
+    if (!r.reachable) continue;
+    ++reachable;
+    GraspRequest request;
+    request.X_WO = X_WO;
+    request.part = g;
+    request.part_body_id = body.id;
+    request.q_start = look;
+    t0 = Clock::now();
+    const GraspPlan plan = grasp.plan(request);
+    grasp_ms.push_back(msSince(t0));
+    if (!plan.ok()) continue;
+    ++planned;
+    look_ms.push_back(plan.rrt_plan_time_s * 1e3);
+    if (plan.segments[0].path.size() == 2) ++direct;
+    max_tilt = std::max(max_tilt, plan.max_tilt_rad);
+
+    ArmPlanner planner(model);
+    if (model.isValid(home)) {
+      ++home_tried;
+      ArmPlanRequest from_home;
+      from_home.start = home;
+      from_home.goal = plan.q_pregrasp;
+      from_home.seed = static_cast<std::uint64_t>(t + 1);
+      const ArmPlanResult h = planner.plan(from_home);
+      if (h.ok()) {
+        ++home_ok;
+        home_ms.push_back(h.total_time_s * 1e3);
+      }
+      if (h.ok() && h.path.size() > 2 && rrt_single_tried < n_rrt) {
+        // The same problem (one that needed a tree) for the single-tree RRT.
+        ++rrt_single_tried;
+        from_home.planner = PlannerType::kRrt;
+        from_home.time_limit_s = 1.0;
+        const ArmPlanResult single = planner.plan(from_home);
+        if (single.ok()) {
+          ++rrt_single_ok;
+          rrt_single_ms.push_back(single.total_time_s * 1e3);
+        }
+      }
+    }
+  }
+  const double success = reachable > 0 ? double(planned) / reachable : 0.0;
+  figures.push_back({"ik_ms_median", percentile(ik_ms, 0.5), "ms", ""});
+  // RRTConnect from home to the pre-grasp (the harder start), then from LookAtTable.
+  figures.push_back({"rrt_plan_ms_median", percentile(home_ms, 0.5), "ms", "<= 50"});
+  figures.push_back({"rrt_plan_ms_p95", percentile(home_ms, 0.95), "ms", "<= 300"});
+  figures.push_back(
+      {"rrt_plan_from_home_success_rate", home_tried ? double(home_ok) / home_tried : 0.0, "", ""});
+  figures.push_back({"rrt_plan_from_look_ms_median", percentile(look_ms, 0.5), "ms", ""});
+  figures.push_back({"rrt_plan_from_look_ms_p95", percentile(look_ms, 0.95), "ms", ""});
+  figures.push_back({"arm_plan_success_rate", success, "", ">= 0.99"});
+  figures.push_back(
+      {"arm_reachable_targets", double(reachable), "of " + std::to_string(n_targets), ""});
+  figures.push_back(
+      {"arm_direct_to_pregrasp_fraction", planned ? double(direct) / planned : 0.0, "", ""});
+  figures.push_back({"grasp_plan_ms_median", percentile(grasp_ms, 0.5), "ms", ""});
+  figures.push_back({"constrained_plan_max_tilt_deg", max_tilt * 180.0 / M_PI, "deg", "<= 5"});
+  figures.push_back({"rrt_single_tree_problems", double(rrt_single_tried), "", ""});
+  if (rrt_single_tried > 0) {
+    figures.push_back({"rrt_single_tree_success_rate", double(rrt_single_ok) / rrt_single_tried,
+                       "(1 s limit)", ""});
+    figures.push_back({"rrt_single_tree_plan_ms_median", percentile(rrt_single_ms, 0.5), "ms", ""});
+  }
+}
+
+}  // namespace evb::bench
