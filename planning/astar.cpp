@@ -133,16 +133,26 @@ int AStar::assignYaw(const Costmap& costmap, Path2& path, const sim::Pose2& star
   for (int i = 1; i < n; ++i) {
     s[i] = s[i - 1] + std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
   }
+  const double always_free = costmap.config().footprint.circumscribedRadius() +
+                             1.5 * costmap.config().footprint_padding_m + costmap.resolution();
   for (int i = 0; i < n; ++i) {
+    if (costmap.distanceAt(path[i].x, path[i].y) > always_free) {
+      std::fill_n(free.begin() + static_cast<std::ptrdiff_t>(i) * K, K, 2);
+      continue;
+    }
     for (int k = 0; k < K / 2; ++k) {
-      const bool ok = !costmap.footprintCollides({path[i].x, path[i].y, k * bin});
-      free[static_cast<std::size_t>(i) * K + k] = ok;
-      free[static_cast<std::size_t>(i) * K + k + K / 2] = ok;
+      const sim::Pose2 q{path[i].x, path[i].y, k * bin};
+      std::uint8_t v = 0;  // 0 collides, 1 fits tightly, 2 fits comfortably
+      if (!costmap.footprintCollides(q)) {
+        v = costmap.footprintCollides(q, config_.comfort_padding_m) ? 1 : 2;
+      }
+      free[static_cast<std::size_t>(i) * K + k] = v;
+      free[static_cast<std::size_t>(i) * K + k + K / 2] = v;
     }
   }
   const int ks = binOf(start.yaw), kg = binOf(goal.yaw);
   // The robot stands at the start whatever the map says (noise may mark cells under it).
-  for (int d = -1; d <= 1; ++d) free[((ks + d) % K + K) % K] = 1;
+  for (int d = -1; d <= 1; ++d) free[((ks + d) % K + K) % K] = 2;
   const double total = std::max(s.back(), 1e-9);
   const double dyaw = wrapAngle(goal.yaw - start.yaw);
   const double inf = std::numeric_limits<double>::infinity();
@@ -158,7 +168,8 @@ int AStar::assignYaw(const Costmap& costmap, Path2& path, const sim::Pose2& star
     for (int k = 0; k < K; ++k) {
       const std::size_t idx = static_cast<std::size_t>(i) * K + k;
       if (!free[idx]) continue;
-      const double follow = config_.yaw_follow_weight * std::abs(wrapAngle(k * bin - interp)) * ds;
+      const double follow = config_.yaw_follow_weight * std::abs(wrapAngle(k * bin - interp)) * ds +
+                            (free[idx] == 1 ? config_.comfort_weight : 0.0);
       for (int d = -M; d <= M; ++d) {
         const int kp = ((k + d) % K + K) % K;
         const double c = cost[static_cast<std::size_t>(i - 1) * K + kp];

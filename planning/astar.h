@@ -19,6 +19,10 @@ struct AStarConfig {
   int max_yaw_step_bins = 2;       // largest yaw change between consecutive poses
   double yaw_follow_weight = 0.3;  // pull toward the start->goal yaw interpolation (per rad per m)
   int max_footprint_retries = 4;   // A* reruns after blocking a spot no yaw fits through
+  // Yaws whose footprint fits only with less than comfort_padding_m are penalised (per pose), so
+  // the base turns in open space and passes obstacles at a yaw with room for tracking errors.
+  double comfort_padding_m = 0.15;
+  double comfort_weight = 0.3;
 };
 
 /// What plan() returns: on success a dense path from start to goal (poses sample_spacing_m apart,

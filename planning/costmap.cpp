@@ -178,7 +178,10 @@ void Costmap::updateFromScans(const sim::Pose2& X_WB, std::span<const sim::Laser
     for (std::size_t i = 0; i < scan.ranges_m.size(); ++i) {
       const double r = scan.ranges_m[i];
       const bool valid = std::isfinite(r) && r >= scan.range_min_m && r <= scan.range_max_m;
-      if (!valid && !(std::isinf(r) || r > scan.range_max_m)) continue;  // too close or NaN
+      // +inf or beyond range: no return, the beam cleared free space; -inf (too close) or NaN:
+      // nothing is known along it (REP 117).
+      const bool no_return = !valid && (r > scan.range_max_m);
+      if (!valid && !no_return) continue;
       const double a =
           yaw_WL + scan.angle_min_rad + static_cast<double>(i) * scan.angle_increment_rad;
       const Eigen::Vector2d dir(std::cos(a), std::sin(a));

@@ -105,7 +105,17 @@ bool ElasticBand::update(const Costmap& costmap, const sim::Pose2& robot) {
   }
 
   // 2. Deform the bubbles within the horizon (the first = robot and the last = goal stay fixed).
-  for (int it = 0; it < config_.iterations; ++it) {
+  auto anyCollision = [&] {
+    const int end = std::min<int>(horizonEnd(), static_cast<int>(bubbles_.size()) - 1);
+    for (int i = 1; i < end; ++i) {
+      if (costmap.footprintCollides({bubbles_[i].b.x(), bubbles_[i].b.y(), bubbles_[i].yaw})) {
+        return true;
+      }
+    }
+    return false;
+  };
+  for (int it = 0; it < config_.max_iterations; ++it) {
+    if (it >= config_.iterations && !anyCollision()) break;
     const int end = std::min<int>(horizonEnd(), static_cast<int>(bubbles_.size()) - 1);
     for (int i = 1; i < end; ++i) {
       Bubble& bub = bubbles_[i];

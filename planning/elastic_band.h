@@ -27,6 +27,7 @@ struct ElasticBandConfig {
   double repulsion_gain = 1.0;
   double step_m = 0.05;  // displacement per unit force and iteration
   int iterations = 4;
+  int max_iterations = 20;       // more while a bubble's footprint still collides (new obstacle)
   double overlap = 0.9;          // neighbours are connected if |b_i - b_j| < overlap (p_i + p_j)
   double min_spacing_m = 0.05;   // closer neighbours always count as connected
   double max_spacing_m = 0.30;   // keeps footprint checks dense

@@ -34,7 +34,7 @@ struct NavigatorConfig {
   double lost_fit_quality = 0.15;       // ... or when the scans fit the map this badly
   double lost_time_s = 2.0;             // ... for this long
   double safety_horizon_s = 0.8;        // the command is rolled out this long against the costmap
-  double safety_padding_m = 0.03;       // footprint padding of that check (planning uses more)
+  double safety_padding_m = 0.036;      // footprint padding of that check (planning uses more)
   double stuck_replan_s = 1.0;          // held by the safety check this long: plan again from here
 };
 

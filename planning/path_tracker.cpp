@@ -85,7 +85,9 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   double carrot_yaw = goal.yaw;
   if (remaining > config_.final_approach_m) {
     double unused;
-    pointAt(config_.lookahead_m, carrot, unused);
+    const double look =
+        clearance_m < config_.slow_clearance_m ? config_.tight_lookahead_m : config_.lookahead_m;
+    pointAt(look, carrot, unused);
     Eigen::Vector2d unused_pt;
     pointAt(config_.yaw_lookahead_m, unused_pt, carrot_yaw);
   }

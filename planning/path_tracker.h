@@ -10,16 +10,17 @@ struct PathTrackerConfig {
   BaseLimits limits;
   double xy_tolerance_m = 0.05;
   double yaw_tolerance_rad = 3.0 * M_PI / 180.0;
-  double lookahead_m = 0.5;      // carrot distance along the band
+  double lookahead_m = 0.4;      // carrot distance along the band
   double yaw_lookahead_m = 0.2;  // yaw reference this far ahead: close, so the base turns where
                                  // the plan found that yaw collision-free
   double tight_yaw_error_rad = 0.15;  // in tight spaces translation fades out at this yaw error
-  double final_approach_m = 0.4;      // closer than this to the goal the carrot is the goal itself
-  double position_gain = 1.2;         // 1/s, final approach
-  double yaw_gain = 1.5;              // 1/s
-  double decel_fraction = 0.6;        // plan stops with this fraction of the acceleration limits
-  double slow_clearance_m = 0.35;     // footprint clearance below which the speed scales down
-  double stop_clearance_m = 0.03;     // ... down to min_slow_factor at this clearance
+  double tight_lookahead_m = 0.2;  // carrot distance where clearance is tight (less corner cutting)
+  double final_approach_m = 0.4;   // closer than this to the goal the carrot is the goal itself
+  double position_gain = 1.2;      // 1/s, final approach
+  double yaw_gain = 1.5;           // 1/s
+  double decel_fraction = 0.6;     // plan stops with this fraction of the acceleration limits
+  double slow_clearance_m = 0.35;  // footprint clearance below which the speed scales down
+  double stop_clearance_m = 0.03;  // ... down to min_slow_factor at this clearance
   double min_slow_factor = 0.3;
   double settle_speed_mps = 0.03;  // "stopped" at the goal below this speed
 };

@@ -40,7 +40,7 @@ TEST(CostmapTest, StaticLayerIsLethalAndInflationDecaysWithDistance) {
   const int c1 = cm.costAt(0.0, 0.6 + 0.4), c2 = cm.costAt(0.0, 0.6 + 0.7);
   EXPECT_GT(c1, c2);
   EXPECT_GT(c2, 0);
-  EXPECT_EQ(cm.costAt(-3.5, 2.5), Costmap::kFree);
+  EXPECT_EQ(cm.costAt(-3.3, 2.4), Costmap::kFree);
   // Distances are to cell centres: the table's top row of cells is centred at y = 0.575.
   EXPECT_NEAR(cm.distanceAt(0.0, 1.6), 1.025, 1e-3);
 }
@@ -49,7 +49,7 @@ TEST(CostmapTest, FootprintTestMatchesBruteForceOnRandomPoses) {
   auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
   Costmap cm(map);
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> ux(-4.5, 4.5), uy(-3.5, 3.5), ua(-M_PI, M_PI);
+  std::uniform_real_distribution<double> ux(-4.3, 4.3), uy(-3.3, 3.3), ua(-M_PI, M_PI);
   int collisions = 0;
   for (int i = 0; i < 400; ++i) {
     const sim::Pose2 p{ux(rng), uy(rng), ua(rng)};
@@ -62,26 +62,26 @@ TEST(CostmapTest, FootprintTestMatchesBruteForceOnRandomPoses) {
   // The view point fits (0.10 m from the table), turned across the aisle it would not.
   testing::WorkstationPoses poses;
   EXPECT_FALSE(cm.footprintCollides(poses.view_top));
-  EXPECT_FALSE(cm.footprintCollides(poses.bin_top_right));
-  EXPECT_TRUE(cm.footprintCollides({poses.bin_top_right.x, poses.bin_top_right.y, M_PI / 2}));
+  EXPECT_FALSE(cm.footprintCollides(poses.place_cover_plate_a));
+  EXPECT_TRUE(cm.footprintCollides({poses.view_top.x, poses.view_top.y, M_PI / 2}));
 }
 
 TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
   auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
   Costmap cm(map);
   testing::Scene2 scene = testing::workstationScene();
-  scene.circles.push_back({-2.0, -3.0, 0.25});
+  scene.circles.push_back({-2.0, -2.9, 0.25});
   testing::LaserSim lasers;
   std::mt19937_64 rng(1);
-  const sim::Pose2 robot{-3.8, -3.0, 0.0};
+  const sim::Pose2 robot{-3.6, -2.9, 0.0};
   auto scans = lasers.scan(scene, robot, 0.0, rng);
   cm.updateFromScans(robot, scans);
   // The obstacle's near face is marked, the static walls are not duplicated, free space stays free.
-  const Cell face = cm.worldToCell(-2.25 + 0.01, -3.0);
+  const Cell face = cm.worldToCell(-2.25 + 0.01, -2.9);
   EXPECT_TRUE(cm.obstacleMarked(face.ix, face.iy));
-  EXPECT_EQ(cm.costAt(-2.24, -3.0), Costmap::kLethal);
-  EXPECT_EQ(cm.costAt(-2.45, -3.0), Costmap::kInscribed);
-  EXPECT_LT(cm.costAt(-2.7, -3.0), Costmap::kInscribed);
+  EXPECT_EQ(cm.costAt(-2.24, -2.9), Costmap::kLethal);
+  EXPECT_EQ(cm.costAt(-2.45, -2.9), Costmap::kInscribed);
+  EXPECT_LT(cm.costAt(-2.7, -2.9), Costmap::kInscribed);
   int marked = 0;
   for (auto v : cm.obstacleLayer()) marked += v;
   EXPECT_GT(marked, 5);
@@ -91,7 +91,7 @@ TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
   scans = lasers.scan(scene, robot, 0.1, rng);
   cm.updateFromScans(robot, scans);
   EXPECT_FALSE(cm.obstacleMarked(face.ix, face.iy));
-  EXPECT_LT(cm.costAt(-2.24, -3.0), Costmap::kInscribed);
+  EXPECT_LT(cm.costAt(-2.24, -2.9), Costmap::kInscribed);
 }
 
 }  // namespace

@@ -111,7 +111,7 @@ TEST(NavNavigatorTest, UnreachableGoalFailsWithNoPath) {
   testing::Scene2 scene = testing::workstationScene();
   // Inside the closed room but on top of a KR500: the goal footprint collides.
   DriveResult r =
-      testing::drive(nav, scene, testing::WorkstationPoses{}.start, {1.75, 0.0, 0.0}, {});
+      testing::drive(nav, scene, testing::WorkstationPoses{}.start, {1.85, 0.0, 0.0}, {});
   EXPECT_EQ(r.status, NavStatus::kFailed);
   EXPECT_EQ(r.reason, "goal_in_collision");
   EXPECT_LT(r.time_s, 0.5);

@@ -84,13 +84,14 @@ bool Scene2::collides(const sim::Pose2& pose, const Footprint& f) const {
 }
 
 Scene2 workstationScene() {
+  // The footprints of assets/scenarios/case_a.json at laser height.
   Scene2 s;
-  addWalls(s, -5.0, -4.0, 5.0, 4.0);
-  s.boxes.push_back({0.0, 0.0, 1.0, 0.6});    // table
-  s.boxes.push_back({-1.75, 0.0, 0.5, 0.5});  // KR500 left
-  s.boxes.push_back({1.75, 0.0, 0.5, 0.5});   // KR500 right
-  for (double x : {-2.2, 2.2}) {
-    for (double y : {-1.8, 1.8}) s.boxes.push_back({x, y, 0.3, 0.2});  // bins
+  addWalls(s, -4.5, -3.5, 4.5, 3.5);
+  s.boxes.push_back({0.0, 0.0, 1.1, 0.6});    // table 2.2 x 1.2
+  s.boxes.push_back({-1.85, 0.0, 0.5, 0.5});  // KR500 left
+  s.boxes.push_back({1.85, 0.0, 0.5, 0.5});   // KR500 right
+  for (double x : {-1.6, 1.6}) {
+    for (double y : {-1.9, 1.9}) s.boxes.push_back({x, y, 0.35, 0.25});  // bins 0.7 x 0.5
   }
   return s;
 }
@@ -106,8 +107,14 @@ Scene2 corridorScene() {
 }
 
 std::vector<sim::Pose2> WorkstationPoses::all() const {
-  return {view_top,           view_bottom,   grasp_top_left,
-          grasp_bottom_right, bin_top_right, bin_bottom_left};
+  return {view_top,
+          view_bottom,
+          grasp_top_left,
+          grasp_bottom_right,
+          place_cover_plate_a,
+          place_battery_module,
+          place_cover_plate_b,
+          place_l_bracket};
 }
 
 sim::OccupancyGrid rasterize(const Scene2& scene, double res, double x0, double y0, double x1,
@@ -143,7 +150,7 @@ sim::OccupancyGrid rasterize(const Scene2& scene, double res, double x0, double 
 }
 
 sim::OccupancyGrid workstationGrid() {
-  return rasterize(workstationScene(), 0.05, -5.25, -4.25, 5.25, 4.25);
+  return rasterize(workstationScene(), 0.05, -4.85, -3.85, 4.85, 3.85);
 }
 
 sim::OccupancyGrid corridorGrid() {

@@ -32,21 +32,24 @@ struct Scene2 {
   bool collides(const sim::Pose2& pose, const Footprint& footprint) const;
 };
 
-/// The workstation of LAYOUT.md: walls (10 x 8 m room), table 2.0 x 1.2 m at the origin, KR500
-/// blocks 1 x 1 m 0.25 m beyond both table ends, four 0.6 x 0.4 m bins beyond the KR500s.
+/// The workstation of assets/scenarios/case_a.json as footprints: walls enclosing 9 x 7 m, table
+/// 2.2 x 1.2 m at the origin, KR500 blocks 1 x 1 m at x = +-1.85, bins 0.7 x 0.5 m at (+-1.6,
+/// +-1.9).
 Scene2 workstationScene();
-/// A straight corridor 1.0 m wide and 8 m long inside a closed room (for blockage tests).
+/// A straight corridor 1.0 m wide and 6 m long between two closed rooms (for blockage tests).
 Scene2 corridorScene();
 
-/// Named base poses of the workstation (-y side toward the table, 0.10 m clearance).
+/// Named base poses of case A (-y side toward the table or bin, 0.10 m clearance).
 struct WorkstationPoses {
-  sim::Pose2 start{-3.8, -3.0, 0.0};
-  sim::Pose2 view_top{0.0, 1.015, 0.0};
-  sim::Pose2 view_bottom{0.0, -1.015, M_PI};
-  sim::Pose2 grasp_top_left{-0.6, 1.015, 0.0};
-  sim::Pose2 grasp_bottom_right{0.6, -1.015, M_PI};
-  sim::Pose2 bin_top_right{2.2, 1.185, M_PI};  // between the KR500 and the bin
-  sim::Pose2 bin_bottom_left{-2.2, -1.185, 0.0};
+  sim::Pose2 start{-3.6, -2.9, 0.0};
+  sim::Pose2 view_top{-0.363, 1.015, 0.0};
+  sim::Pose2 view_bottom{0.363, -1.015, M_PI};
+  sim::Pose2 grasp_top_left{-1.363, 1.015, 0.0};
+  sim::Pose2 grasp_bottom_right{1.137, -1.015, M_PI};
+  sim::Pose2 place_cover_plate_a{-0.835, -1.537, -M_PI / 2};
+  sim::Pose2 place_battery_module{0.835, -2.263, M_PI / 2};
+  sim::Pose2 place_cover_plate_b{-0.835, 2.263, -M_PI / 2};
+  sim::Pose2 place_l_bracket{0.835, 1.537, M_PI / 2};
   std::vector<sim::Pose2> all() const;
 };
 

@@ -1,0 +1,89 @@
+// AMCL: convergence from a wrong initial pose, tracking accuracy, determinism by seed, speed.
+#include "planning/amcl.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/planning/nav_sim.h"
+
+namespace evb::planning {
+namespace {
+
+struct AmclRun {
+  sim::Pose2 estimate, truth;
+  double error_after_3s_m = 0.0;
+  double max_error_after_5s_m = 0.0;
+  double max_yaw_error_after_5s_rad = 0.0;
+  double mean_update_ms = 0.0;
+  int updates = 0;
+};
+
+// Drives the kinematic base on a fixed arc near the workstation, feeding odometry and scans.
+AmclRun runAmcl(std::uint64_t seed, const sim::Pose2& init_error, double sigma_xy,
+                double sigma_yaw) {
+  static const auto map = std::make_shared<const OccupancyMap>(testing::workstationGrid());
+  static const testing::Scene2 scene = testing::workstationScene();
+  AmclConfig cfg;
+  cfg.seed = seed;
+  Amcl amcl(map, cfg);
+  const sim::Pose2 start{-3.6, -2.9, 0.0};
+  testing::KinematicBase base(start, BaseLimits{}, seed + 100);
+  testing::LaserSim lasers;
+  std::mt19937_64 rng(seed + 200);
+  amcl.initialize({start.x + init_error.x, start.y + init_error.y, start.yaw + init_error.yaw},
+                  sigma_xy, sigma_yaw);
+  AmclRun r;
+  double ms = 0.0;
+  const double dt = 0.08;  // one scan pair per step (12.5 Hz)
+  for (int k = 0; k * dt < 12.0; ++k) {
+    const double t = k * dt;
+    const auto scans = lasers.scan(scene, base.truePose(), t, rng);
+    if (amcl.update(base.odometry(), scans)) {
+      ms += amcl.lastUpdateMs();
+      ++r.updates;
+    }
+    const sim::Pose2 e = amcl.estimate(), g = base.truePose();
+    const double err = std::hypot(e.x - g.x, e.y - g.y);
+    if (std::abs(t - 3.0) < 1e-9) r.error_after_3s_m = err;
+    if (t >= 5.0) {
+      r.max_error_after_5s_m = std::max(r.max_error_after_5s_m, err);
+      r.max_yaw_error_after_5s_rad =
+          std::max(r.max_yaw_error_after_5s_rad, std::abs(wrapAngle(e.yaw - g.yaw)));
+    }
+    // A gentle S-curve: forward, sideways and turning, always at least 0.8 m from obstacles.
+    base.step({0.35, 0.1 * std::sin(0.5 * t), 0.12 * std::cos(0.3 * t)}, dt);
+  }
+  r.estimate = amcl.estimate();
+  r.truth = base.truePose();
+  r.mean_update_ms = r.updates ? ms / r.updates : 0.0;
+  return r;
+}
+
+TEST(AmclTest, ConvergesFromA30cmAnd10DegreeInitialError) {
+  const double a = 0.7;  // direction of the position error
+  const sim::Pose2 err{0.3 * std::cos(a), 0.3 * std::sin(a), 10.0 * M_PI / 180.0};
+  AmclRun r = runAmcl(3, err, 0.3, 0.2);
+  EXPECT_LT(r.error_after_3s_m, 0.10);
+  EXPECT_LT(r.max_error_after_5s_m, 0.05);
+  EXPECT_LT(r.max_yaw_error_after_5s_rad, 2.0 * M_PI / 180.0);
+  EXPECT_GT(r.updates, 50);
+}
+
+TEST(AmclTest, TracksWithCentimetreErrorFromAKnownStartAndIsFast) {
+  AmclRun r = runAmcl(5, {}, 0.05, 0.03);
+  EXPECT_LT(r.max_error_after_5s_m, 0.03);
+  // The budget is 5 ms per update with 1,000 particles; leave room for sanitizer builds.
+  EXPECT_LT(r.mean_update_ms, 15.0);
+}
+
+TEST(AmclTest, DeterministicForASeed) {
+  const sim::Pose2 err{0.2, -0.1, 0.1};
+  AmclRun a = runAmcl(11, err, 0.3, 0.2), b = runAmcl(11, err, 0.3, 0.2),
+          c = runAmcl(12, err, 0.3, 0.2);
+  EXPECT_EQ(a.estimate.x, b.estimate.x);
+  EXPECT_EQ(a.estimate.y, b.estimate.y);
+  EXPECT_EQ(a.estimate.yaw, b.estimate.yaw);
+  EXPECT_NE(a.estimate.x, c.estimate.x);
+}
+
+}  // namespace
+}  // namespace evb::planning
