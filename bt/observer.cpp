@@ -97,6 +97,19 @@ TreeSnapshot SnapshotObserver::snapshot() const {
   return out;
 }
 
+std::vector<std::uint16_t> TreeSnapshot::activeLeaves() const {
+  std::vector<bool> has_running_child(nodes.size() + 1, false);
+  for (const NodeSnapshot& s : nodes) {
+    if (s.status == NodeStatus::kRunning && s.parent_uid != 0)
+      has_running_child[s.parent_uid] = true;
+  }
+  std::vector<std::uint16_t> out;
+  for (const NodeSnapshot& s : nodes) {
+    if (s.status == NodeStatus::kRunning && !has_running_child[s.uid]) out.push_back(s.uid);
+  }
+  return out;
+}
+
 std::string TreeSnapshot::toJson() const {
   nlohmann::json nodes_json = nlohmann::json::array();
   for (const NodeSnapshot& s : nodes) {
@@ -121,6 +134,7 @@ std::string TreeSnapshot::toJson() const {
                              {"failures", s.failure_count}});
   }
   return nlohmann::json({{"time_s", static_cast<double>(time_ns) * 1e-9},
+                         {"active", activeLeaves()},
                          {"nodes", nodes_json},
                          {"subtrees", subtrees_json}})
       .dump();

@@ -76,6 +76,8 @@ struct TreeSnapshot {
   std::vector<NodeSnapshot> nodes;  // index = uid - 1
   std::vector<SubtreeSnapshot> subtrees;
   std::int64_t time_ns = 0;
+  /// Uids of the RUNNING nodes none of whose children runs (what the tree is doing now).
+  std::vector<std::uint16_t> activeLeaves() const;
   std::string toJson() const;
 };
 

@@ -97,6 +97,7 @@ TEST_F(ObserverTest, SnapshotCountsFailuresAndTimePerSubtree) {
   t.tickOnce();
   t.setTime(1.0);
   t.tickOnce();
+  EXPECT_EQ(snap.snapshot().activeLeaves(), (std::vector<std::uint16_t>{3}));  // the Worker
   t.setTime(3.0);
   EXPECT_EQ(t.tickOnce(), NodeStatus::kFailure);
   const TreeSnapshot s = snap.snapshot();
@@ -113,6 +114,7 @@ TEST_F(ObserverTest, SnapshotCountsFailuresAndTimePerSubtree) {
   EXPECT_EQ(s.subtrees[0].failure_count, 2u);  // the Sequence and AlwaysFailure
   const auto j = nlohmann::json::parse(s.toJson());
   EXPECT_EQ(j.at("nodes").size(), 4u);
+  EXPECT_TRUE(j.at("active").empty());
   EXPECT_EQ(j.at("nodes")[2].at("status"), "IDLE");
 }
 
