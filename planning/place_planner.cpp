@@ -102,6 +102,7 @@ PlacePlan PlacePlanner::plan(const PlaceRequest& request) const {
   constraint.mode = options_.orientation_mode;
   req.orientation = constraint;
   const ArmPlanResult path = planner_.plan(req);
+  plan.max_tilt_rad = path.max_tilt_rad;  // also when the path tilts too far (joint-5 mode)
   if (!path.ok()) {
     plan.failure = path.failure;
     plan.message = "to release: " + path.message;

@@ -12,6 +12,7 @@
 #include "planning/grasp_planner.h"
 #include "planning/kinematics.h"
 #include "planning/part_geometry.h"
+#include "planning/place_planner.h"
 #include "tests/bench/suites.h"
 #include "tests/planning/arm_test_scene.h"
 
@@ -52,6 +53,12 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
   std::vector<double> ik_ms, look_ms, home_ms, grasp_ms, rrt_single_ms;
   int reachable = 0, planned = 0, direct = 0, rrt_single_tried = 0, rrt_single_ok = 0;
   int home_tried = 0, home_ok = 0;
+  // Place into the class's bin from the grasp's safe pose, with the projected constraint and
+  // with the paper's joint-5 workaround.
+  const int n_place = options.quick ? 5 : 40;
+  int place_tried = 0, place_ok = 0, j5_ok = 0;
+  double place_tilt = 0.0, j5_tilt = 0.0;
+  std::vector<double> place_ms;
   double max_tilt = 0.0;
   for (int t = 0; t < n_targets; ++t) {
     // A part of a random class, lying flat at a random pose on the tray floor.
@@ -104,6 +111,37 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
     if (plan.segments[0].path.size() == 2) ++direct;
     max_tilt = std::max(max_tilt, plan.max_tilt_rad);
 
+    if (place_tried < n_place) {
+      const planning::testing::TestBin* bin = nullptr;
+      for (const auto& b : scene.bins)
+        if (b.part_class == c) bin = &b;
+      ++place_tried;
+      const sim::Pose2 saved = model.basePose();
+      model.setBasePose(bin->place_base_pose);
+      PlaceRequest place;
+      place.X_W_bin = planning::testing::partPose(bin->pose.x, bin->pose.y, 0.0, bin->pose.yaw);
+      place.bin_size_m = bin->size_m;
+      place.part = g;
+      place.X_EO = plan.X_EO;
+      place.part_body_id = body.id;
+      place.q_start = plan.q_safe;
+      GraspOptions projected_options, joint5_options;
+      joint5_options.orientation_mode = OrientationMode::kJoint5Limit;
+      t0 = Clock::now();
+      const PlacePlan projected = PlacePlanner(model, projected_options).plan(place);
+      place_ms.push_back(msSince(t0));
+      if (projected.ok()) {
+        ++place_ok;
+        place_tilt = std::max(place_tilt, projected.max_tilt_rad);
+      }
+      const PlacePlan joint5 = PlacePlanner(model, joint5_options).plan(place);
+      if (joint5.ok()) ++j5_ok;
+      // A joint-5 path that tilts too far is reported as a failure; its tilt still counts here.
+      if (joint5.ok() || joint5.failure == ArmFailure::kConstraintNotSatisfiable)
+        j5_tilt = std::max(j5_tilt, joint5.max_tilt_rad);
+      model.setBasePose(saved);
+    }
+
     ArmPlanner planner(model);
     if (model.isValid(home)) {
       ++home_tried;
@@ -145,6 +183,13 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
       {"arm_direct_to_pregrasp_fraction", planned ? double(direct) / planned : 0.0, "", ""});
   figures.push_back({"grasp_plan_ms_median", percentile(grasp_ms, 0.5), "ms", ""});
   figures.push_back({"constrained_plan_max_tilt_deg", max_tilt * 180.0 / M_PI, "deg", "<= 5"});
+  figures.push_back(
+      {"place_plan_success_rate", place_tried ? double(place_ok) / place_tried : 0.0, "", ""});
+  figures.push_back({"place_plan_ms_median", percentile(place_ms, 0.5), "ms", ""});
+  figures.push_back({"place_max_tilt_deg", place_tilt * 180.0 / M_PI, "deg", "<= 5"});
+  figures.push_back({"joint5_workaround_place_success_rate",
+                     place_tried ? double(j5_ok) / place_tried : 0.0, "", ""});
+  figures.push_back({"joint5_workaround_max_tilt_deg", j5_tilt * 180.0 / M_PI, "deg", ""});
   figures.push_back({"rrt_single_tree_problems", double(rrt_single_tried), "", ""});
   if (rrt_single_tried > 0) {
     figures.push_back({"rrt_single_tree_success_rate", double(rrt_single_ok) / rrt_single_tried,

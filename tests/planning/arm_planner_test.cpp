@@ -81,7 +81,7 @@ TEST_F(ArmPlanning, RrtAlsoSolvesAroundAPostCollisionFree) {
     request.start = left_;
     request.goal = right_;
     request.planner = PlannerType::kRrt;
-    request.time_limit_s = 1.0;
+    request.time_limit_s = 0.5;
     request.seed = seed;
     const ArmPlanResult result = planner.plan(request);
     if (!result.ok()) {
