@@ -102,10 +102,12 @@ void Factory::Impl::load(const std::string& text, const std::string& file, Loade
        el = el->NextSiblingElement()) {
     const std::string_view tag = el->Name();
     if (tag == "BehaviorTree") {
+      std::string generated;
       const char* id = el->Attribute("ID");
       if (id == nullptr || *id == '\0') {
-        diagnostics.push_back({file, el->GetLineNum(), "", "<BehaviorTree> without an ID"});
-        continue;
+        // As BehaviorTree.CPP: an anonymous tree gets a generated ID.
+        generated = "BehaviorTree_" + std::to_string(out.order.size());
+        id = generated.c_str();
       }
       int children = 0;
       for (const tinyxml2::XMLElement* c = el->FirstChildElement(); c != nullptr;

@@ -123,6 +123,8 @@ const char* opText(Op op) {
 
 double stringToDouble(const Any& value, Env& env) {
   const std::string& text = *value.stringPtr();
+  if (text == "true") return 1.0;
+  if (text == "false") return 0.0;
   if (env.enums != nullptr) {
     const auto it = env.enums->find(text);
     if (it != env.enums->end()) return static_cast<double>(it->second);

@@ -50,6 +50,10 @@ class Tree {
   /// the clock jumps to the next pending Delay/Timeout/Sleep deadline (headless runs of trees
   /// made of built-in nodes).
   RunResult runToCompletion(long max_root_ticks);
+  /// BehaviorTree.CPP's tickWhileRunning on the simulated clock: runToCompletion's status.
+  NodeStatus tickWhileRunning(long max_root_ticks = 1000000) {
+    return runToCompletion(max_root_ticks).status;
+  }
 
   TreeNode* rootNode() const;
   const std::vector<std::unique_ptr<TreeNode>>& nodes() const { return nodes_; }

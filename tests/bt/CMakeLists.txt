@@ -1,6 +1,6 @@
 evb_add_test_suite(evb_bt_tests unit
   SOURCES controls_test.cpp decorators_test.cpp leaves_test.cpp script_test.cpp ports_test.cpp
-          xml_test.cpp observer_test.cpp run_test.cpp
+          xml_test.cpp observer_test.cpp run_test.cpp compat_test.cpp
   LIBS evb_bt)
 # Separate binary: it replaces the global operator new to count allocations.
 evb_add_test_suite(evb_bt_alloc_tests unit
