@@ -25,6 +25,7 @@ struct StringHash {
 /// (internal -> external) or, with auto-remapping, every key not starting with '_', live in the
 /// parent. Keys starting with '@' always refer to the root blackboard. Entry addresses are
 /// stable for the blackboard's lifetime, so nodes resolve their ports once at construction.
+/// Not thread-safe: it belongs to the thread that ticks its tree.
 class Blackboard {
  public:
   using Ptr = std::shared_ptr<Blackboard>;

@@ -26,7 +26,8 @@ struct SubtreeInstance {
 
 /// A tree built by the Factory. Owns its nodes (in depth-first order, uid = index + 1), and
 /// the clock that Timeout, Delay and Sleep read: the owner sets it (simulated time), so runs are
-/// deterministic. Movable, not copyable.
+/// deterministic. Movable, not copyable; not thread-safe (one thread ticks it; others read
+/// published TreeSnapshots).
 class Tree {
  public:
   Tree();

@@ -13,6 +13,14 @@ namespace {
 std::atomic<long> g_allocations{0};
 }
 
+// Under AddressSanitizer the allocator is ASan's own: do not replace it (the tests skip).
+#if defined(__SANITIZE_ADDRESS__)
+#define EVB_COUNT_ALLOCATIONS 0
+#else
+#define EVB_COUNT_ALLOCATIONS 1
+#endif
+
+#if EVB_COUNT_ALLOCATIONS
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
@@ -23,6 +31,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#endif
 
 namespace evb::bt {
 namespace {
@@ -51,6 +60,7 @@ const char* kTree = R"(<root BTCPP_format="4" main_tree_to_execute="Main">
 </root>)";
 
 TEST(NoAllocation, TickOfBuiltinTreeDoesNotAllocate) {
+  if (!EVB_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under ASan";
   Factory factory;
   Blackboard::Ptr bb = Blackboard::create();
   bb->set("v", 0);
@@ -68,6 +78,7 @@ TEST(NoAllocation, TickOfBuiltinTreeDoesNotAllocate) {
 }
 
 TEST(NoAllocation, TickWithAnObserverThatStoresNothingDoesNotAllocate) {
+  if (!EVB_COUNT_ALLOCATIONS) GTEST_SKIP() << "allocation counting is off under ASan";
   struct Counter : StatusObserver {
     long changes = 0;
     void onStatusChange(const StatusChange&) override { ++changes; }
