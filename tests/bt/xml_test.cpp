@@ -272,3 +272,27 @@ TEST_F(XmlTest, BrokenFilesNeverCrash) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+TEST_F(XmlTest, IncludeLoadsTreesRelativeToTheFile) {
+  const std::string dir = ::testing::TempDir();
+  {
+    std::ofstream lib(dir + "/evb_bt_lib.xml");
+    lib << R"(<root BTCPP_format="4"><BehaviorTree ID="Lib"><AlwaysSuccess/></BehaviorTree></root>)";
+    std::ofstream main(dir + "/evb_bt_main.xml");
+    main << R"(<root BTCPP_format="4" main_tree_to_execute="Main"><include path="evb_bt_lib.xml"/>
+      <BehaviorTree ID="Main"><SubTree ID="Lib"/></BehaviorTree></root>)";
+    std::ofstream bad(dir + "/evb_bt_bad.xml");
+    bad << R"(<root BTCPP_format="4" main_tree_to_execute="Main"><include path="missing.xml"/>
+      <BehaviorTree ID="Main"><AlwaysSuccess/></BehaviorTree></root>)";
+  }
+  EXPECT_EQ(factory->createTreeFromFile(dir + "/evb_bt_main.xml").tickOnce(), NodeStatus::kSuccess);
+  const auto errors = factory->validateFile(dir + "/evb_bt_bad.xml");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].message.find("missing.xml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace evb::bt
