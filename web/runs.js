@@ -1,0 +1,123 @@
+// Runs: the start form, the runs list, and the selected run's results in the form of the paper's
+// tables (per class: placed / total, success, collection time mean and std) with a bar chart.
+import {getJson, postJson} from './api.js';
+
+const $ = (id) => document.getElementById(id);
+const ORDER = ['cover_plate_a', 'cover_plate_b', 'battery_module', 'l_bracket'];
+const NAMES = {cover_plate_a: 'cover plate A', cover_plate_b: 'cover plate B',
+               battery_module: 'battery module', l_bracket: 'L-shape bracket'};
+
+export async function loadScenarios() {
+  const select = $('scenario-select');
+  const {scenarios} = await getJson('/api/scenarios');
+  select.innerHTML = '';
+  for (const s of scenarios) {
+    const option = document.createElement('option');
+    option.value = s.name;
+    option.textContent = s.name;
+    option.title = s.description || '';
+    select.appendChild(option);
+  }
+  if (scenarios.some((s) => s.name === 'mini')) select.value = 'mini';
+}
+
+export function onStart(callback) {
+  $('start-form').addEventListener('submit', async (event) => {
+    event.preventDefault();
+    const body = {scenario: $('scenario-select').value, seed: Number($('seed-input').value || 1),
+                  operator: $('operator-select').value, realtime_factor: Number($('rtf-input').value || 0)};
+    try {
+      const {id} = await postJson('/api/runs', body);
+      callback(id, null);
+    } catch (error) { callback(null, error); }
+  });
+}
+
+export function renderRuns(runs, selectedId, onSelect) {
+  const body = $('runs-table').querySelector('tbody');
+  body.innerHTML = '';
+  for (const run of runs) {
+    const row = document.createElement('tr');
+    row.dataset.id = run.id;
+    if (run.id === selectedId) row.classList.add('selected');
+    const cells = [run.id, run.scenario, run.seed ?? '', run.operator, run.status,
+                   `${run.parts_placed}/${run.parts_total}`, `${Number(run.sim_time_s).toFixed(1)} s`];
+    for (const value of cells) {
+      const cell = document.createElement('td');
+      cell.textContent = value;
+      row.appendChild(cell);
+    }
+    row.onclick = () => onSelect(run.id);
+    body.appendChild(row);
+  }
+}
+
+function classNames(summary) {
+  const present = Object.keys(summary.classes || {});
+  return ORDER.filter((c) => present.includes(c)).concat(present.filter((c) => !ORDER.includes(c)));
+}
+
+export function renderResults(report, runId) {
+  $('results-run').textContent = runId ? `run ${runId}` : '';
+  const body = $('results-table').querySelector('tbody');
+  body.innerHTML = '';
+  const summary = (report && report.summary) || {classes: {}};
+  const names = classNames(summary);
+  const row = (cells, cls) => {
+    const tr = document.createElement('tr');
+    if (cls) tr.className = cls;
+    cells.forEach((value, i) => {
+      const td = document.createElement('td');
+      td.textContent = value;
+      if (i > 0) td.className = 'num';
+      tr.appendChild(td);
+    });
+    body.appendChild(tr);
+    return tr;
+  };
+  for (const name of names) {
+    const c = summary.classes[name];
+    const tr = row([NAMES[name] || name, `${c.placed}/${c.total}`,
+                    c.total ? `${(100 * c.placed / c.total).toFixed(1)} %` : '-',
+                    Number(c.time_s_mean).toFixed(1), Number(c.time_s_std).toFixed(1)]);
+    tr.dataset.class = name;
+  }
+  if (names.length) {
+    row(['total', `${summary.placed}/${summary.total}`, `${(100 * summary.success_rate).toFixed(1)} %`,
+         `${Number(summary.sim_time_s_mean).toFixed(1)} (trial)`, ''], 'total');
+  }
+  drawChart(summary, names);
+}
+
+// Per class: success (green, 0-100 %) and mean collection time (blue, scaled to the longest).
+function drawChart(summary, names) {
+  const canvas = $('results-chart');
+  const ctx = canvas.getContext('2d');
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  if (!names.length) return;
+  const maxTime = Math.max(1, ...names.map((n) => Number(summary.classes[n].time_s_mean)));
+  const top = 16, bottom = canvas.height - 34, height = bottom - top;
+  const slot = (canvas.width - 20) / names.length;
+  ctx.font = '11px sans-serif';
+  ctx.fillStyle = '#333';
+  ctx.fillText('success %', 10, 11);
+  ctx.fillStyle = '#2a6fdb';
+  ctx.fillText(`mean time (max ${maxTime.toFixed(0)} s)`, 80, 11);
+  names.forEach((name, i) => {
+    const c = summary.classes[name];
+    const success = c.total ? c.placed / c.total : 0;
+    const time = Number(c.time_s_mean) / maxTime;
+    const x = 20 + i * slot;
+    const w = Math.min(40, slot / 3);
+    ctx.fillStyle = '#2e9e44';
+    ctx.fillRect(x, bottom - success * height, w, success * height);
+    ctx.fillStyle = '#2a6fdb';
+    ctx.fillRect(x + w + 4, bottom - time * height, w, time * height);
+    ctx.fillStyle = '#333';
+    ctx.fillText(`${(100 * success).toFixed(0)}%`, x, bottom - success * height - 3);
+    ctx.fillText(`${Number(c.time_s_mean).toFixed(0)}s`, x + w + 4, bottom - time * height - 3);
+    ctx.fillText(NAMES[name] || name, x, bottom + 14);
+  });
+  ctx.strokeStyle = '#999';
+  ctx.beginPath(); ctx.moveTo(10, bottom); ctx.lineTo(canvas.width - 10, bottom); ctx.stroke();
+}
