@@ -189,7 +189,8 @@ NodeStatus Tree::tickOnce() {
   NodeStatus status = root->executeTick();
   // A node that yielded to stay interruptible (Repeat, Retry, SequenceWithMemory, Delay 0)
   // asked for another tick at once.
-  while (status == NodeStatus::kRunning && context_->wake_up) {
+  for (int again = 0;
+       status == NodeStatus::kRunning && context_->wake_up && again < kMaxWakeUpTicks; ++again) {
     context_->wake_up = false;
     status = root->executeTick();
   }

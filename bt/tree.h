@@ -36,8 +36,11 @@ class Tree {
   Tree& operator=(Tree&&) noexcept;
 
   /// Ticks the root; ticks again at once while it is RUNNING and a node emitted a wake-up
-  /// (BehaviorTree.CPP's tickOnce). A completed root is reset to IDLE afterwards.
+  /// (BehaviorTree.CPP's tickOnce), at most kMaxWakeUpTicks times, so an endless loop of
+  /// instant children (Repeat -1 over AlwaysSuccess) returns RUNNING instead of hanging the
+  /// caller. A completed root is reset to IDLE afterwards.
   NodeStatus tickOnce();
+  static constexpr int kMaxWakeUpTicks = 100000;
   /// Exactly one tick of the root, ignoring wake-ups.
   NodeStatus tickExactlyOnce();
   /// Halts every RUNNING node (deepest first) and resets the root.

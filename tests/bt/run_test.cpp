@@ -47,6 +47,16 @@ TEST(RunTest, RunStopsAtTheTickLimit) {
   EXPECT_EQ(r.root_ticks, 7);
 }
 
+TEST(RunTest, EndlessInstantLoopDoesNotHangTickOnce) {
+  Factory factory;
+  Tree tree = factory.createTreeFromText(
+      R"(<root BTCPP_format="4"><BehaviorTree ID="M"><Repeat num_cycles="-1"><AlwaysSuccess/></Repeat></BehaviorTree></root>)");
+  const std::uint64_t before = tree.context()->tick_count;
+  EXPECT_EQ(tree.tickOnce(), NodeStatus::kRunning);
+  EXPECT_EQ(tree.context()->tick_count - before, 2u * (Tree::kMaxWakeUpTicks + 1));
+  EXPECT_EQ(tree.runToCompletion(3).root_ticks, 3);
+}
+
 TEST(RunTest, BenchTreeVisitsEveryNodeEachRootTick) {
   Factory factory;
   Tree tree = factory.createTreeFromFile(example("bench_1000.xml"));
