@@ -81,6 +81,24 @@ TEST_F(ArmGrasp, PlansCompleteGraspsOfModulesAndPlates) {
   }
 }
 
+TEST_F(ArmGrasp, SameSeedGivesTheSameGrasp) {
+  const auto& p = part("battery_module_3");
+  model_.setBasePose(scene_.nearestBasePose(p.X_WO.translation()));
+  GraspPlanner planner(model_);
+  const GraspPlan a = planner.plan(request(p));
+  const GraspPlan b = planner.plan(request(p));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a.q_grasp, b.q_grasp);
+  EXPECT_EQ(a.q_safe, b.q_safe);
+  ASSERT_EQ(a.segments.size(), b.segments.size());
+  for (std::size_t s = 0; s < a.segments.size(); ++s) {
+    ASSERT_EQ(a.segments[s].path.size(), b.segments[s].path.size());
+    for (std::size_t i = 0; i < a.segments[s].path.size(); ++i)
+      EXPECT_EQ(a.segments[s].path[i], b.segments[s].path[i]);
+    EXPECT_EQ(a.segments[s].trajectory.times_s, b.segments[s].trajectory.times_s);
+  }
+}
+
 TEST_F(ArmGrasp, TiltedPartIsGraspedThroughItsFaceNormal) {
   // A module leaning 15 deg about its x axis, resting on a block so it clears the floor.
   const auto& g = testGeometry().at(sim::PartClass::kBatteryModule);
