@@ -6,6 +6,25 @@ evb_warnings(evb_sim)
 target_include_directories(evb_sim PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evb_sim PUBLIC Eigen3::Eigen)
 
+# --- the world (issue 4): scenario, catalogue and robot loading, the Simbody world, scoring.
+# Simbody and urdfdom stay private (no public header includes them).
+target_sources(evb_sim PRIVATE
+  detail/json_reader.cpp
+  detail/contact_model.cpp
+  part_catalog.cpp
+  robot_model.cpp
+  scenario.cpp
+  world.cpp
+  scoring.cpp
+  obstacle_scheduler.cpp
+)
+# Simbody 3.7's index types make operator== ambiguous under C++20's reversed candidates: the one file
+# that includes Simbody.h is compiled as C++17.
+set_source_files_properties(world.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
+target_include_directories(evb_sim SYSTEM PRIVATE ${Simbody_INCLUDE_DIR} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(evb_sim PRIVATE SimTKsimbody SimTKmath SimTKcommon ${urdfdom_LIBRARIES}
+                      nlohmann_json::nlohmann_json spdlog::spdlog)
+
 # --- simulated sensors (issue 5): Embree mirror, RGB-D camera, lasers, occupancy map, PNG/PGM IO.
 # Embree and OpenCV stay private to evb_sim (no public header includes them).
 target_sources(evb_sim PRIVATE

@@ -81,10 +81,10 @@ struct WorldSnapshot {
 
 /// Tuning of the simulation (defaults are what the tests and benchmarks use).
 struct WorldOptions {
-  double max_substep_s = 0.002;    // fixed integration substep while any part is awake
-  bool allow_sleep = true;         // lock parts at rest
-  double sleep_speed_mps = 0.005;  // a part slower than this (and its spin < 0.05 rad/s) ...
-  double sleep_after_s = 0.3;      // ... for this long goes to sleep
+  double max_substep_s = 0.001;   // control and integration substep (parts awake: micro-steps)
+  bool allow_sleep = true;        // lock parts at rest
+  double sleep_speed_mps = 0.02;  // a part slower than this (spin < 10x this in rad/s) ...
+  double sleep_after_s = 0.3;     // ... for this long goes to sleep
 };
 
 /// The simulated workstation. Guarantees: step() is deterministic (same scenario, robot, seed and
