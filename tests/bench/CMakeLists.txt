@@ -4,6 +4,8 @@ add_library(evb_bench STATIC
   bt_bench.cpp
   sensors_bench.cpp
   arm_bench.cpp
+  nav_bench.cpp
+  ../planning/nav_sim.cpp  # the 2D case A replica the nav suite drives
 )
 evb_warnings(evb_bench)
 target_include_directories(evb_bench PUBLIC ${CMAKE_SOURCE_DIR})

@@ -8,6 +8,7 @@ const std::vector<Suite>& allSuites() {
       {"bt", &runBtBench},
       {"sensors", &runSensorsBench},
       {"arm", &runArmBench},
+      {"nav", &runNavBench},
   };
   return suites;
 }

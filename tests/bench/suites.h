@@ -11,5 +11,6 @@ void runBtBench(const Options& options, std::vector<Figure>& figures);
 void runSensorsBench(const Options& options, std::vector<Figure>& figures);
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
 void runArmBench(const Options& options, std::vector<Figure>& figures);
+void runNavBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench

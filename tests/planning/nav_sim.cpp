@@ -232,7 +232,8 @@ void KinematicBase::step(const BaseTwist& cmd, double dt) {
 DriveResult drive(Navigator& nav, Scene2& scene, const sim::Pose2& start, const sim::Pose2& goal,
                   const DriveOptions& o) {
   DriveResult r;
-  KinematicBase base(start, nav.config().robot.limits, o.seed);
+  KinematicBase own_base(start, nav.config().robot.limits, o.seed);
+  KinematicBase& base = o.base ? *o.base : own_base;
   LaserSim lasers;
   std::mt19937_64 rng(o.seed * 7919 + 13);
   const sim::Pose2 init{start.x + o.amcl_init_error.x, start.y + o.amcl_init_error.y,
@@ -240,8 +241,9 @@ DriveResult drive(Navigator& nav, Scene2& scene, const sim::Pose2& start, const 
   if (!nav.amcl().initialized()) nav.initializePose(init, o.amcl_sigma_xy_m, o.amcl_sigma_yaw_rad);
   nav.start(goal);
   std::vector<sim::LaserScan> scans;
-  double t = 0.0;
-  for (int tick = 0; t < o.max_time_s; ++tick, t += o.dt_s) {
+  double t = o.start_time_s;
+  for (int tick = 0; t < o.start_time_s + o.max_time_s;
+       ++tick, t = o.start_time_s + tick * o.dt_s) {
     if (o.on_tick) o.on_tick(t, base.truePose(), scene);
     if (tick % o.scan_every == 0) scans = lasers.scan(scene, base.truePose(), t, rng);
     NavUpdate u = nav.update(base.odometry(), scans, t);
@@ -267,7 +269,8 @@ DriveResult drive(Navigator& nav, Scene2& scene, const sim::Pose2& start, const 
     }
     r.status = u.status;
   }
-  r.time_s = t;
+  r.time_s = t - o.start_time_s;
+  r.end_time_s = t;
   r.true_pose = base.truePose();
   r.estimate = nav.estimate();
   return r;

@@ -101,6 +101,9 @@ struct DriveOptions {
   double amcl_sigma_yaw_rad = 0.03;
   // Called every tick with the time, the true pose and the scene (tests spawn obstacles here).
   std::function<void(double, const sim::Pose2&, Scene2&)> on_tick;
+  // For chained drives: continue with this base (its pose and odometry) and from this time.
+  KinematicBase* base = nullptr;
+  double start_time_s = 0.0;
 };
 struct DriveResult {
   NavStatus status = NavStatus::kIdle;
@@ -115,6 +118,7 @@ struct DriveResult {
   std::vector<double> loc_errors_m;  // per scan
   double max_speed_mps = 0.0, max_wz_radps = 0.0;
   double initial_path_m = 0.0;
+  double end_time_s = 0.0;
 };
 /// Drives `nav` (already constructed over the scene's map) from `start` to `goal` until it
 /// finishes or max_time_s passes.
