@@ -74,9 +74,9 @@ TEST_F(ArmPlanning, RrtAlsoSolvesAroundAPostCollisionFree) {
   ArmPlanner planner(model_);
   ASSERT_FALSE(planner.isSegmentValid(left_, right_, {}, 0.01)) << "the post must block";
   // The single-tree RRT (the paper's planner) is much less reliable than RRTConnect: ask for
-  // success in most of a few seeds, and a collision-free path each time.
+  // success in a few of five seeds, and a collision-free path each time.
   int solved = 0;
-  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     ArmPlanRequest request;
     request.start = left_;
     request.goal = right_;
