@@ -5,6 +5,7 @@ add_library(evb_bench STATIC
   sensors_bench.cpp
   arm_bench.cpp
   nav_bench.cpp
+  sim_bench.cpp
   ../planning/nav_sim.cpp  # the 2D case A replica the nav suite drives
 )
 evb_warnings(evb_bench)

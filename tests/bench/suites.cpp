@@ -9,6 +9,7 @@ const std::vector<Suite>& allSuites() {
       {"sensors", &runSensorsBench},
       {"arm", &runArmBench},
       {"nav", &runNavBench},
+      {"sim", &runSimBench},
   };
   return suites;
 }

@@ -12,5 +12,6 @@ void runSensorsBench(const Options& options, std::vector<Figure>& figures);
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
 void runArmBench(const Options& options, std::vector<Figure>& figures);
 void runNavBench(const Options& options, std::vector<Figure>& figures);
+void runSimBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench
