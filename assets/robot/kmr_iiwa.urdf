@@ -70,10 +70,10 @@
   <joint name="iiwa_flange_joint" type="fixed"><parent link="iiwa_link_7"/><child link="iiwa_flange"/><origin xyz="0 0 0.045" rpy="0 0 0"/></joint>
   <link name="vg10_gripper">
     <inertial><origin xyz="0 0 0.035"/><mass value="0.8"/><inertia ixx="0.0012" ixy="0" ixz="0" iyy="0.0012" iyz="0" izz="0.0015"/></inertial>
-    <visual><origin xyz="0 0 0.03"/><geometry><box size="0.10 0.10 0.06"/></geometry><material name="gripper_blue"/></visual>
-    <collision><origin xyz="0 0 0.03"/><geometry><box size="0.10 0.10 0.06"/></geometry></collision>
-    <visual><origin xyz="0 0 0.075"/><geometry><cylinder radius="0.02" length="0.03"/></geometry><material name="dark"/></visual>
-    <collision><origin xyz="0 0 0.075"/><geometry><cylinder radius="0.02" length="0.03"/></geometry></collision>
+    <visual><origin xyz="0 0 0.015"/><geometry><box size="0.10 0.10 0.03"/></geometry><material name="gripper_blue"/></visual>
+    <collision><origin xyz="0 0 0.015"/><geometry><box size="0.10 0.10 0.03"/></geometry></collision>
+    <visual><origin xyz="0 0 0.06"/><geometry><cylinder radius="0.02" length="0.06"/></geometry><material name="dark"/></visual>
+    <collision><origin xyz="0 0 0.06"/><geometry><cylinder radius="0.02" length="0.06"/></geometry></collision>
   </link>
   <joint name="vg10_joint" type="fixed"><parent link="iiwa_flange"/><child link="vg10_gripper"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="suction_cup"/>
