@@ -11,4 +11,5 @@ evb_add_test_suite(evb_sensors_tests unit
 # --- the world (issue 4)
 evb_add_test_suite(evb_sim_world_tests unit
   SOURCES world_test.cpp scenario_test.cpp robot_model_test.cpp contact_model_test.cpp
+          obstacle_scheduler_test.cpp
   LIBS evb_sim nlohmann_json::nlohmann_json)
