@@ -23,6 +23,7 @@ add_library(evb_server STATIC
   api_json.cpp
   api_routes.cpp
   api_images.cpp
+  api_scene.cpp
   http_server.cpp
 )
 evb_warnings(evb_server)

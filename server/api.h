@@ -3,7 +3,9 @@
 #pragma once
 
 #include <atomic>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
@@ -74,6 +76,9 @@ nlohmann::json poseJson(const Eigen::Isometry3d& X);
 nlohmann::json pose2Json(const sim::Pose2& pose);
 /// `GET .../state`: everything the map view draws, plus the run's figures.
 nlohmann::json stateJson(const RunSnapshot& snapshot);
+/// The published camera frame's number and time, plus its intrinsics and true pose X_WC when the
+/// run publishes them (for tests that click from the scene's truth).
+nlohmann::json cameraJson(const CameraImage& image);
 /// `GET .../tree`: the nodes with parent links, statuses, time and failures (own and subtree).
 nlohmann::json treeJson(const RunSnapshot& snapshot);
 /// `GET .../operator` for a pending request (picture as a URL under `picture_url`).
@@ -86,19 +91,32 @@ nlohmann::json storedRunJson(const StoredRun& run);
 /// top row = largest y, so it shows the map as seen from above with x right.
 std::string occupancyPng(const sim::OccupancyGrid& grid);
 
-/// What the API handlers share: the runs, where assets/ and web/ are, the robot's static figures
-/// and a flag that ends open event streams when the server stops.
-struct ApiContext {
-  RunManager& manager;
-  std::string source_root;
-  std::shared_ptr<std::atomic<bool>> stopping = std::make_shared<std::atomic<bool>>(false);
-  nlohmann::json
-      robot;  // {"footprint_m":[l, w], "camera":{"width","height",...}} from the robot JSON
-};
-
 /// Reads the figures of `ApiContext::robot` from <source_root>/assets/robot/kmr_iiwa.json (the
 /// defaults of DESIGN.md when the file is missing).
 nlohmann::json loadRobotFigures(const std::string& source_root);
+
+/// What the map view draws that does not move, for one scenario: the occupancy map the robot
+/// navigates on (built like the robot builds it, from the static scene), bins, tray, static bodies.
+struct SceneView {
+  nlohmann::json info;  // {"map":{resolution_m,width,height,origin},"bins","tray","static_bodies"}
+  std::string map_png;
+};
+
+/// What the API handlers share: the runs, where assets/ and web/ are, the robot's static figures
+/// and a flag that ends open event streams when the server stops.
+struct ApiContext {
+  ApiContext(RunManager& run_manager, std::string root)
+      : manager(run_manager), source_root(std::move(root)), robot(loadRobotFigures(source_root)) {}
+  RunManager& manager;
+  std::string source_root;
+  std::shared_ptr<std::atomic<bool>> stopping = std::make_shared<std::atomic<bool>>(false);
+  nlohmann::json robot;  // {"footprint_m", "camera"} from the robot JSON
+  std::mutex scenes_mutex;
+  std::map<std::string, std::shared_ptr<const SceneView>> scenes;
+};
+
+/// Builds (once per scenario, then cached in `context`) the SceneView of a scenario name.
+std::shared_ptr<const SceneView> sceneView(ApiContext& context, const std::string& scenario);
 
 /// Registers every /api route on `server`; `context` must outlive the server.
 void registerApiRoutes(httplib::Server& server, ApiContext& context);

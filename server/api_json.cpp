@@ -308,6 +308,29 @@ json stateJson(const RunSnapshot& s) {
   return state;
 }
 
+namespace {
+// Adds the frame's intrinsics and true pose when CameraImage carries them (RUN_H_REQUESTS.md
+// item 1); a template so that this compiles with and without those members.
+template <typename Image>
+void addCameraTruth(json& out, const Image& image) {
+  if constexpr (requires {
+                  image.X_WC_true;
+                  image.intrinsics;
+                }) {
+    out["X_WC"] = poseJson(image.X_WC_true);
+    const auto& k = image.intrinsics;
+    out["intrinsics"] = {{"width", k.width}, {"height", k.height}, {"fx", k.fx},
+                         {"fy", k.fy},       {"cx", k.cx},         {"cy", k.cy}};
+  }
+}
+}  // namespace
+
+json cameraJson(const CameraImage& image) {
+  json out{{"frame", image.frame_number}, {"time_s", image.time_s}};
+  addCameraTruth(out, image);
+  return out;
+}
+
 json treeJson(const RunSnapshot& s) {
   // Subtree figures: failures summed over descendants; a node is "current" when it runs and none
   // of its children does (the deepest running nodes).

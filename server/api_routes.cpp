@@ -136,7 +136,10 @@ json runJson(RunManager& manager, const std::string& id) {
                             ? static_cast<double>(snapshot->parts_placed) / snapshot->parts_total
                             : 0.0;
     }
-    out["operator_pending"] = live_run->run->pendingOperatorRequest().has_value();
+    // Asking the run thread is only worth it (and only safe) while the run goes on.
+    std::shared_ptr<const RunSnapshot> snapshot = live_run->run->snapshot();
+    out["operator_pending"] = !live_run->finalized && snapshot && isActive(snapshot->status) &&
+                              live_run->run->pendingOperatorRequest().has_value();
   }
   return out;
 }
@@ -292,21 +295,17 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
              }));
 
   server.Get(R"(/api/runs/([^/]+)/map\.png)",
-             guarded([&manager](const httplib::Request& req, httplib::Response& res) {
-               std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
-               (void)live_run;
-               (void)res;
-               // The occupancy map arrives with run.h's occupancyMap() (RUN_H_REQUESTS.md item 1).
-               throw ApiError(404, "no_map", "this run publishes no occupancy map", req.path);
+             guarded([ctx](const httplib::Request& req, httplib::Response& res) {
+               std::shared_ptr<LiveRun> live_run = requireLive(ctx->manager, req.matches[1]);
+               sendPng(res, sceneView(*ctx, live_run->run->config().scenario)->map_png);
              }));
 
   server.Get(R"(/api/runs/([^/]+)/map)",
              guarded([ctx](const httplib::Request& req, httplib::Response& res) {
                std::shared_ptr<LiveRun> live_run = requireLive(ctx->manager, req.matches[1]);
-               (void)live_run;
-               sendJson(res, {{"footprint_m", ctx->robot["footprint_m"]},
-                              {"map", nullptr},
-                              {"bins", json::array()}});
+               json info = sceneView(*ctx, live_run->run->config().scenario)->info;
+               info["footprint_m"] = ctx->robot["footprint_m"];
+               sendJson(res, info);
              }));
 
   server.Get(R"(/api/runs/([^/]+)/state)",

@@ -19,5 +19,6 @@ using Action = std::function<int()>;
 
 void addBenchCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 
 }  // namespace evb::server

@@ -102,8 +102,7 @@ bool HttpServer::isLoopback(const std::string& host) {
 HttpServer::HttpServer(HttpServerOptions options, RunManager& manager)
     : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
-  impl_->context = std::make_unique<ApiContext>(ApiContext{manager, impl_->options.source_root});
-  impl_->context->robot = loadRobotFigures(impl_->options.source_root);
+  impl_->context = std::make_unique<ApiContext>(manager, impl_->options.source_root);
   std::error_code error;
   impl_->web_root = fs::weakly_canonical(fs::path(impl_->options.source_root) / "web", error);
 
@@ -140,34 +139,35 @@ HttpServer::HttpServer(HttpServerOptions options, RunManager& manager)
 
   // Errors httplib answers itself (413 body too large, 400 unparsable request, 404 for other
   // methods) get the same JSON shape as ours; responses that already have a body keep it.
-  server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    std::string code = "error";
-    std::string message = "request failed";
-    switch (res.status) {
-      case 400:
-        code = "bad_request";
-        message = "the request could not be parsed";
-        break;
-      case 404:
-        code = "no_route";
-        message = "no endpoint " + req.method + " " + req.path;
-        break;
-      case 413:
-        code = "payload_too_large";
-        message = "the request body is too large";
-        break;
-      case 414:
-        code = "uri_too_long";
-        message = "the request URI is too long";
-        break;
-      default:
-        message = "HTTP " + std::to_string(res.status);
-        break;
-    }
-    sendError(res, res.status, code, message, req.path);
-    return httplib::Server::HandlerResponse::Handled;
-  });
+  server.set_error_handler(
+      httplib::Server::HandlerWithResponse([](const httplib::Request& req, httplib::Response& res) {
+        if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+        std::string code = "error";
+        std::string message = "request failed";
+        switch (res.status) {
+          case 400:
+            code = "bad_request";
+            message = "the request could not be parsed";
+            break;
+          case 404:
+            code = "no_route";
+            message = "no endpoint " + req.method + " " + req.path;
+            break;
+          case 413:
+            code = "payload_too_large";
+            message = "the request body is too large";
+            break;
+          case 414:
+            code = "uri_too_long";
+            message = "the request URI is too long";
+            break;
+          default:
+            message = "HTTP " + std::to_string(res.status);
+            break;
+        }
+        sendError(res, res.status, code, message, req.path);
+        return httplib::Server::HandlerResponse::Handled;
+      }));
   server.set_exception_handler(
       [](const httplib::Request& req, httplib::Response& res, std::exception_ptr error) {
         std::string message = "internal error";

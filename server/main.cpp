@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   evb::server::Action action;
   evb::server::addBenchCommand(app, globals, action);
   evb::server::addTreeCommand(app, globals, action);
+  evb::server::addRunsCommand(app, globals, action);
 
   try {
     app.parse(argc, argv);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "server/api.h"
 
@@ -87,12 +88,15 @@ std::optional<TrackingOutcome> LiveRun::outcome() const {
 
 std::shared_ptr<const std::string> LiveRun::stateText() const {
   std::shared_ptr<const RunSnapshot> snapshot = run->snapshot();
+  std::shared_ptr<const CameraImage> camera = run->camera();
   std::lock_guard lock(mutex_);
-  if (!cached_state_ || snapshot != cached_snapshot_) {
+  if (!cached_state_ || snapshot != cached_snapshot_ || camera != cached_camera_) {
     // Ten clients polling at 10 Hz ask for the same snapshot many times: serialise it once.
-    cached_state_ = std::make_shared<const std::string>(snapshot ? stateJson(*snapshot).dump()
-                                                                 : std::string("{}"));
+    nlohmann::json state = snapshot ? stateJson(*snapshot) : nlohmann::json::object();
+    state["camera"] = camera ? cameraJson(*camera) : nlohmann::json(nullptr);
+    cached_state_ = std::make_shared<const std::string>(state.dump());
     cached_snapshot_ = snapshot;
+    cached_camera_ = camera;
   }
   return cached_state_;
 }
@@ -233,6 +237,14 @@ void RunManager::refresh(LiveRun& live_run) {
     live_run.stored_status = status;
     live_run.stored_parts_placed = snapshot->parts_placed;
     live_run.stored_sim_time_s = snapshot->sim_time_s;
+  }
+  // A part that reached its own bin is recorded at once (the report's row replaces it at the end),
+  // so a killed server keeps every part placed so far.
+  for (const RunSnapshot::Part& part : snapshot->parts) {
+    if (part.where.rfind("in_own_bin", 0) == 0 && live_run.recorded_parts.insert(part.id).second) {
+      store_.recordPart(live_run.id,
+                        StoredPart{0, part.id, part.part_class, "placed", 0, snapshot->sim_time_s});
+    }
   }
   if (!isActive(snapshot->status)) finalize(live_run);
 }

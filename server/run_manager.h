@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -66,11 +67,13 @@ struct LiveRun {
   std::string stored_status;
   double stored_sim_time_s = -1.0;
   int stored_parts_placed = -1;
+  std::set<std::string> recorded_parts;
 
  private:
   mutable std::mutex mutex_;
   std::optional<TrackingOutcome> outcome_;
   mutable std::shared_ptr<const RunSnapshot> cached_snapshot_;
+  mutable std::shared_ptr<const CameraImage> cached_camera_;
   mutable std::shared_ptr<const std::string> cached_state_;
 };
 

@@ -3,3 +3,11 @@
 evb_add_test_suite(evb_store_tests unit
   SOURCES results_store_test.cpp
   LIBS evb_store nlohmann_json::nlohmann_json)
+if(EVB_HAVE_RUN)
+  evb_add_test_suite(evb_server_api_tests unit
+    SOURCES http_api_test.cpp
+    LIBS evb_server nlohmann_json::nlohmann_json)
+  evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
+    SOURCES http_run_test.cpp
+    LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+endif()

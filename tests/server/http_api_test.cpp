@@ -1,0 +1,297 @@
+// The REST API over real HTTP on loopback, without a live run: health, scenarios, OpenAPI, static
+// files, access token, every error path of the request bodies, unknown runs, past runs after a
+// restart.
+#include <fstream>
+#include <set>
+
+#include "tests/server/server_fixture.h"
+
+namespace evb::server::testing {
+namespace {
+
+TEST(HttpApi, HealthAndScenariosAnswerJson) {
+  TestServer server;
+  httplib::Client client = server.client();
+  httplib::Result health = client.Get("/api/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+  EXPECT_EQ(bodyOf(health)["status"], "ok");
+  EXPECT_EQ(bodyOf(health)["active_runs"], 0);
+
+  httplib::Result scenarios = client.Get("/api/scenarios");
+  ASSERT_TRUE(scenarios);
+  EXPECT_EQ(scenarios->status, 200);
+  std::set<std::string> listed;
+  const json body = bodyOf(scenarios);
+  for (const json& item : body["scenarios"]) listed.insert(item["name"]);
+  std::set<std::string> on_disk;
+  for (const auto& entry : std::filesystem::directory_iterator(std::filesystem::path(sourceRoot()) /
+                                                               "assets/scenarios")) {
+    if (entry.path().extension() == ".json") on_disk.insert(entry.path().stem().string());
+  }
+  EXPECT_EQ(listed, on_disk);
+}
+
+TEST(HttpApi, OpenApiDescribesEveryEndpoint) {
+  TestServer server;
+  httplib::Result result = server.client().Get("/api/openapi.json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 200);
+  const json doc = bodyOf(result);
+  EXPECT_EQ(doc["openapi"].get<std::string>().substr(0, 2), "3.");
+  for (const char* path : {"/api/health",
+                           "/api/scenarios",
+                           "/api/openapi.json",
+                           "/api/runs",
+                           "/api/runs/{id}",
+                           "/api/runs/{id}/pause",
+                           "/api/runs/{id}/resume",
+                           "/api/runs/{id}/stop",
+                           "/api/runs/{id}/report",
+                           "/api/runs/{id}/camera.png",
+                           "/api/runs/{id}/depth.png",
+                           "/api/runs/{id}/map.png",
+                           "/api/runs/{id}/map",
+                           "/api/runs/{id}/state",
+                           "/api/runs/{id}/tree",
+                           "/api/runs/{id}/events",
+                           "/api/runs/{id}/operator",
+                           "/api/runs/{id}/operator/picture.png",
+                           "/api/runs/{id}/operator/overlay.png",
+                           "/api/runs/{id}/operator/points",
+                           "/api/runs/{id}/operator/accept",
+                           "/api/runs/{id}/operator/auto"}) {
+    EXPECT_TRUE(doc["paths"].contains(path)) << path;
+  }
+}
+
+TEST(HttpApi, StaticFilesComeOnlyFromWeb) {
+  TestServer server;
+  httplib::Client client = server.client();
+  httplib::Result index = client.Get("/");
+  ASSERT_TRUE(index);
+  EXPECT_EQ(index->status, 200);
+  EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_NE(index->body.find("<html"), std::string::npos);
+  httplib::Result script = client.Get("/app.js");
+  ASSERT_TRUE(script);
+  EXPECT_EQ(script->status, 200);
+  EXPECT_EQ(script->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+
+  // Escapes from web/ (the repository root holds CMakeLists.txt one level up).
+  for (const char* path : {"/../CMakeLists.txt", "/%2e%2e/CMakeLists.txt", "/..%2fCMakeLists.txt",
+                           "/./index.html", "/css/../../CMakeLists.txt", "/..\\CMakeLists.txt"}) {
+    httplib::Result escape = client.Get(path);
+    ASSERT_TRUE(escape) << path;
+    EXPECT_TRUE(escape->status == 400 || escape->status == 404) << path << " -> " << escape->status;
+    EXPECT_EQ(escape->body.find("cmake_minimum_required"), std::string::npos) << path;
+  }
+  httplib::Result missing = client.Get("/no-such-file.js");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  EXPECT_EQ(errorOf(missing)["code"], "not_found");
+}
+
+TEST(HttpApi, UnknownRunIdsAre404OnEveryRunEndpoint) {
+  TestServer server;
+  httplib::Client client = server.client();
+  for (const char* suffix :
+       {"", "/report", "/camera.png", "/depth.png", "/map.png", "/map", "/state", "/tree",
+        "/events", "/operator", "/operator/picture.png", "/operator/overlay.png"}) {
+    httplib::Result result = client.Get((std::string("/api/runs/404") + suffix).c_str());
+    ASSERT_TRUE(result) << suffix;
+    EXPECT_EQ(result->status, 404) << suffix;
+    const json error = errorOf(result);
+    EXPECT_EQ(error["code"], "unknown_run") << suffix;
+    EXPECT_EQ(error["where"], "/api/runs/404");
+  }
+  for (const char* suffix :
+       {"/pause", "/resume", "/stop", "/operator/points", "/operator/accept", "/operator/auto"}) {
+    httplib::Result result =
+        client.Post((std::string("/api/runs/nope") + suffix).c_str(), "{}", "application/json");
+    ASSERT_TRUE(result) << suffix;
+    EXPECT_EQ(result->status, 404) << suffix;
+    EXPECT_EQ(errorOf(result)["code"], "unknown_run") << suffix;
+  }
+}
+
+struct BadBody {
+  const char* body;
+  int status;
+  const char* code;
+  const char* where;
+};
+
+TEST(HttpApi, BadRunBodiesAreRejectedWithCodeAndWhere) {
+  TestServer server;
+  httplib::Client client = server.client();
+  const std::vector<BadBody> cases = {
+      {"{\"scenario\": \"mini\",", 400, "bad_json", "byte 21"},
+      {"", 400, "bad_json", "byte 1"},
+      {"[1, 2]", 400, "wrong_type", "/"},
+      {"{\"scenario\": \"mini\", \"speed\": 3}", 400, "unknown_field", "/speed"},
+      {"{\"seed\": 1}", 400, "missing_field", "/scenario"},
+      {"{\"scenario\": 7}", 400, "wrong_type", "/scenario"},
+      {"{\"scenario\": \"mini\", \"seed\": \"1\"}", 400, "wrong_type", "/seed"},
+      {"{\"scenario\": \"mini\", \"seed\": 1.5}", 400, "wrong_type", "/seed"},
+      {"{\"scenario\": \"mini\", \"seed\": -1}", 422, "invalid_value", "/seed"},
+      {"{\"scenario\": \"no_such_case\"}", 422, "unknown_scenario", "/scenario"},
+      {"{\"scenario\": \"../../etc/passwd\"}", 422, "unknown_scenario", "/scenario"},
+      {"{\"scenario\": \"mini\", \"operator\": \"human\"}", 422, "invalid_value", "/operator"},
+      {"{\"scenario\": \"mini\", \"operator\": true}", 400, "wrong_type", "/operator"},
+      {"{\"scenario\": \"mini\", \"realtime_factor\": -1}", 422, "invalid_value",
+       "/realtime_factor"},
+      {"{\"scenario\": \"mini\", \"operator_faults\": 1.5}", 422, "invalid_value",
+       "/operator_faults"},
+  };
+  for (const BadBody& bad : cases) {
+    httplib::Result result = client.Post("/api/runs", bad.body, "application/json");
+    ASSERT_TRUE(result) << bad.body;
+    EXPECT_EQ(result->status, bad.status) << bad.body << " -> " << result->body;
+    const json error = errorOf(result);
+    EXPECT_EQ(error["code"], bad.code) << bad.body;
+    EXPECT_EQ(error["where"], bad.where) << bad.body;
+  }
+  // Nothing was created by any of them.
+  EXPECT_TRUE(bodyOf(client.Get("/api/runs"))["runs"].empty());
+  EXPECT_TRUE(server.store().listRuns().empty());
+}
+
+TEST(HttpApi, OversizedBodiesAre413) {
+  TestServer server;  // 16 KiB limit
+  const std::string big = "{\"scenario\": \"" + std::string(20000, 'a') + "\"}";
+  httplib::Result result = server.client().Post("/api/runs", big, "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 413);
+  EXPECT_EQ(errorOf(result)["code"], "payload_too_large");
+  // The server still answers afterwards.
+  httplib::Result health = server.client().Get("/api/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+TEST(HttpApi, UnknownRoutesAre404AndWrongMethods405) {
+  TestServer server;
+  httplib::Client client = server.client();
+  httplib::Result nothing = client.Get("/api/nothing");
+  ASSERT_TRUE(nothing);
+  EXPECT_EQ(nothing->status, 404);
+  EXPECT_EQ(errorOf(nothing)["code"], "no_route");
+  httplib::Result get_pause = client.Get("/api/runs/1/pause");
+  ASSERT_TRUE(get_pause);
+  EXPECT_EQ(get_pause->status, 405);
+  EXPECT_EQ(errorOf(get_pause)["code"], "method_not_allowed");
+  httplib::Result delete_runs = client.Delete("/api/runs");
+  ASSERT_TRUE(delete_runs);
+  EXPECT_EQ(delete_runs->status, 405);
+  httplib::Result limit = client.Get("/api/runs?limit=abc");
+  ASSERT_TRUE(limit);
+  EXPECT_EQ(limit->status, 400);
+  EXPECT_EQ(errorOf(limit)["where"], "?limit");
+}
+
+TEST(HttpApi, WithATokenEveryApiRequestNeedsTheBearerHeader) {
+  TestServer server(tempPath("token"), "s3cret-token");
+  httplib::Client anonymous = server.client();
+  httplib::Result none = anonymous.Get("/api/health");
+  ASSERT_TRUE(none);
+  EXPECT_EQ(none->status, 401);
+  EXPECT_EQ(none->get_header_value("WWW-Authenticate"), "Bearer realm=\"evbsort\"");
+  EXPECT_EQ(errorOf(none)["code"], "unauthorized");
+  httplib::Result post =
+      anonymous.Post("/api/runs", "{\"scenario\": \"mini\"}", "application/json");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 401);
+  httplib::Result wrong = server.client("s3cret-tokem").Get("/api/runs");
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 401);
+  httplib::Result right = server.client("s3cret-token").Get("/api/runs");
+  ASSERT_TRUE(right);
+  EXPECT_EQ(right->status, 200);
+  // The page itself loads without the token (it asks for it when the API says 401).
+  httplib::Result page = anonymous.Get("/");
+  ASSERT_TRUE(page);
+  EXPECT_EQ(page->status, 200);
+}
+
+TEST(HttpApi, NonLoopbackAddressesNeedAToken) {
+  EXPECT_TRUE(HttpServer::isLoopback("127.0.0.1"));
+  EXPECT_TRUE(HttpServer::isLoopback("127.1.2.3"));
+  EXPECT_TRUE(HttpServer::isLoopback("localhost"));
+  EXPECT_TRUE(HttpServer::isLoopback("::1"));
+  EXPECT_FALSE(HttpServer::isLoopback("0.0.0.0"));
+  EXPECT_FALSE(HttpServer::isLoopback("192.168.1.10"));
+  EXPECT_FALSE(HttpServer::isLoopback("example.org"));
+
+  ResultsStore store(":memory:");
+  RunManager manager(RunManager::Options{sourceRoot()}, store);
+  HttpServerOptions options;
+  options.host = "0.0.0.0";
+  options.port = 0;
+  options.source_root = sourceRoot();
+  HttpServer open_server(options, manager);
+  EXPECT_THROW(open_server.start(), std::invalid_argument);
+
+  options.token = "t0ken";
+  HttpServer guarded_server(options, manager);
+  const int port = guarded_server.start();
+  httplib::Client client("127.0.0.1", port);
+  httplib::Result without = client.Get("/api/health");
+  ASSERT_TRUE(without);
+  EXPECT_EQ(without->status, 401);
+  client.set_bearer_token_auth("t0ken");
+  httplib::Result with = client.Get("/api/health");
+  ASSERT_TRUE(with);
+  EXPECT_EQ(with->status, 200);
+}
+
+TEST(HttpApi, PastRunsAreListedAfterARestart) {
+  const std::string db = tempPath("restart");
+  {
+    ResultsStore store(db);
+    RunRecord record;
+    record.scenario = "mini";
+    record.seeds = {5};
+    record.operator_mode = "auto";
+    record.source = "run";
+    const std::string id = store.beginRun(record);
+    store.updateProgress(id, "finished", 321.0, 12.0, 3, 3);
+    const json trial = {
+        {"seed", 5},
+        {"sim_time_s", 321.0},
+        {"wall_time_s", 12.0},
+        {"operator_time_s", 9.0},
+        {"classes", {{"battery_module", {{"placed", 3}, {"total", 3}, {"time_s", 300.0}}}}},
+        {"parts", json::array()}};
+    store.recordTrial(id, 0, trial.dump());
+    store.finishRun(
+        id, "finished",
+        summarizeReport(
+            json{{"scenario", "mini"}, {"seeds", {5}}, {"trials", json::array({trial})}}.dump()));
+  }
+  TestServer server(db);
+  httplib::Client client = server.client();
+  const json runs = bodyOf(client.Get("/api/runs"))["runs"];
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0]["id"], "1");
+  EXPECT_EQ(runs[0]["status"], "finished");
+  EXPECT_EQ(runs[0]["parts_placed"], 3);
+  EXPECT_EQ(runs[0]["live"], false);
+  const json run = bodyOf(client.Get("/api/runs/1"));
+  EXPECT_EQ(run["scenario"], "mini");
+  EXPECT_EQ(run["seed"], 5);
+  const json report = bodyOf(client.Get("/api/runs/1/report"));
+  EXPECT_EQ(report["summary"]["placed"], 3);
+  EXPECT_DOUBLE_EQ(report["summary"]["success_rate"].get<double>(), 1.0);
+  // Live data and controls are gone with the process that ran it.
+  httplib::Result camera = client.Get("/api/runs/1/camera.png");
+  ASSERT_TRUE(camera);
+  EXPECT_EQ(camera->status, 409);
+  EXPECT_EQ(errorOf(camera)["code"], "run_not_live");
+  httplib::Result pause = client.Post("/api/runs/1/pause", "", "application/json");
+  ASSERT_TRUE(pause);
+  EXPECT_EQ(pause->status, 409);
+}
+
+}  // namespace
+}  // namespace evb::server::testing
