@@ -3,6 +3,7 @@ add_library(evb_bench STATIC
   suites.cpp
   bt_bench.cpp
   sensors_bench.cpp
+  perception_bench.cpp
   arm_bench.cpp
   nav_bench.cpp
   sim_bench.cpp

@@ -2,7 +2,8 @@
 // Embree camera, the part in the tray among others, camera 0.4-1.0 m above it looking down or
 // obliquely), clicks by the simulated operator (sigma 2 px): pose errors in the camera frame,
 // acceptance, rejection of wrong initialisations, time, and the map-frame error after a
-// localisation error is composed in. Also prints the gate metrics' distributions (calibration).
+// localisation error is composed in; edges-only against edges + dense depth on the same views;
+// the gate metrics' distributions (calibration). EVB_BENCH_VERBOSE=1 prints every trial.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -50,12 +51,16 @@ Eigen::Isometry3d estimatedCameraPose(const Eigen::Isometry3d& X_WC_true, std::m
 
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
   const int views_per_class = options.quick ? 6 : 50;
-  perception::TrackerConfig config;
-  if (const char* e = std::getenv("EVB_TRACK_IT")) config.track_iterations = std::atoi(e);
-  if (const char* e = std::getenv("EVB_VVS_IT")) config.vvs_max_iterations = std::atoi(e);
-  if (const char* e = std::getenv("EVB_DEPTH_STEP")) config.depth_sampling_step = std::atoi(e);
-  if (const char* e = std::getenv("EVB_EDGES_ONLY")) config.use_depth = e[0] == '0';
+  const perception::TrackerConfig config;
   perception::Tracker tracker(perception::defaultModelsDir(options.source_root), config);
+  // The same views and clicks through an edges-only tracker: why dense depth is on by default.
+  perception::TrackerConfig edges_config = config;
+  edges_config.use_depth = false;
+  perception::Tracker edges_tracker(perception::defaultModelsDir(options.source_root),
+                                    edges_config);
+  const int compare_views = options.quick ? 3 : 15;
+  std::vector<double> cmp_edges_mm, cmp_edges_deg, cmp_edges_ms, cmp_depth_mm, cmp_depth_deg,
+      cmp_depth_ms;
   perception::test::TrayScene scene(17, options.source_root);
   perception::SimulatedOperator op(23);
   std::mt19937_64 rng(29);
@@ -92,6 +97,17 @@ void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
                      r.accepted() ? "ok " : "REJ", 1e3 * e[0], e[1] * 180 / M_PI,
                      r.init_residual_px, r.click_residual_px, r.projection_error_deg,
                      r.valid_edge_share, r.depth_inlier_share, r.cpu_ms, r.reason.c_str());
+      }
+      if (i < compare_views) {
+        const auto re = edges_tracker.track(view.frame, cls, answer.points);
+        const auto ee = perception::poseError(model, re.X_CO, view.X_CO_true);
+        const auto ed = perception::poseError(model, r.X_CO, view.X_CO_true);
+        cmp_edges_mm.push_back(1e3 * ee[0]);
+        cmp_edges_deg.push_back(ee[1] * 180.0 / M_PI);
+        cmp_edges_ms.push_back(re.cpu_ms);
+        cmp_depth_mm.push_back(1e3 * ed[0]);
+        cmp_depth_deg.push_back(ed[1] * 180.0 / M_PI);
+        cmp_depth_ms.push_back(r.cpu_ms);
       }
       if (r.accepted()) {
         ++accepted;
@@ -156,6 +172,18 @@ void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
   figures.push_back({"tracker_cpu_ms", quantile(cpu_ms, 0.5), "ms", ""});
   figures.push_back({"tracker_cpu_ms_p95", quantile(cpu_ms, 0.95), "ms", ""});
   figures.push_back({"tracker_map_err_mm_median", quantile(map_mm, 0.5), "mm", ""});
+  figures.push_back(
+      {"tracker_cmp_edges_trans_err_mm_median", quantile(cmp_edges_mm, 0.5), "mm", ""});
+  figures.push_back(
+      {"tracker_cmp_edges_rot_err_deg_median", quantile(cmp_edges_deg, 0.5), "deg", ""});
+  figures.push_back({"tracker_cmp_edges_trans_err_mm_p90", quantile(cmp_edges_mm, 0.9), "mm", ""});
+  figures.push_back({"tracker_cmp_edges_cpu_ms", quantile(cmp_edges_ms, 0.5), "ms", ""});
+  figures.push_back(
+      {"tracker_cmp_depth_trans_err_mm_median", quantile(cmp_depth_mm, 0.5), "mm", ""});
+  figures.push_back(
+      {"tracker_cmp_depth_rot_err_deg_median", quantile(cmp_depth_deg, 0.5), "deg", ""});
+  figures.push_back({"tracker_cmp_depth_trans_err_mm_p90", quantile(cmp_depth_mm, 0.9), "mm", ""});
+  figures.push_back({"tracker_cmp_depth_cpu_ms", quantile(cmp_depth_ms, 0.5), "ms", ""});
   // Gate calibration: the good clicks' tail against the wrong ones' bulk.
   figures.push_back({"gate_init_residual_px_good_p99", quantile(init_res, 0.99), "px", ""});
   figures.push_back({"gate_init_residual_px_wrong_p10", quantile(bad_init_res, 0.10), "px", ""});

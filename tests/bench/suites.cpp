@@ -7,6 +7,7 @@ const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> suites = {
       {"bt", &runBtBench},
       {"sensors", &runSensorsBench},
+      {"perception", &runPerceptionBench},
       {"arm", &runArmBench},
       {"nav", &runNavBench},
       {"sim", &runSimBench},
