@@ -43,6 +43,7 @@ endif()
 add_executable(evbsort
   main.cpp
   cmd_bench.cpp
+  cmd_map.cpp
   cmd_tree.cpp
   cmd_runs.cpp
 )

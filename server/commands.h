@@ -18,6 +18,7 @@ struct GlobalOptions {
 using Action = std::function<int()>;
 
 void addBenchCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 

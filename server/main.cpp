@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
 
   evb::server::Action action;
   evb::server::addBenchCommand(app, globals, action);
+  evb::server::addMapCommand(app, globals, action);
   evb::server::addTreeCommand(app, globals, action);
   evb::server::addRunsCommand(app, globals, action);
 

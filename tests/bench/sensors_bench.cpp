@@ -4,10 +4,13 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <memory>
 #include <string>
 #include <thread>
 
+#include "sim/scenario.h"
 #include "sim/sensors.h"
+#include "sim/world.h"
 #include "tests/bench/suites.h"
 #include "tests/sim/sensors_test_scene.h"
 
@@ -53,11 +56,18 @@ double loadAverage() {
 
 void runSensorsBench(const Options& options, std::vector<Figure>& figures) {
   const double min_s = options.quick ? 0.3 : 2.0;
-  sim::SceneGeometry scene = sim::testing::workstationScene();
-  const Eigen::Isometry3d X_WC = sim::testing::lookAtTablePose();
-  const std::string scene_note = "hand-built workstation";
-
-  sim::Sensors sensors;
+  // The case A scene seen from the LookAtTable view (base at the bottom view point, arm in the
+  // LookAtTable configuration), as the skills see it.
+  std::unique_ptr<sim::World> world = sim::World::load("case_a", options.source_root, 1);
+  const sim::Scenario& scenario = world->scenario();
+  const sim::Pose2 view = scenario.view_points.begin()->second.pose;
+  world->setBasePose(view);
+  world->setArmPositions(scenario.look_at_table_rad);
+  const Eigen::Isometry3d X_WC = world->framePose("camera_optical_frame");
+  const Eigen::Isometry3d X_WB = sim::testing::planarPose(view.x, view.y, 0.0, view.yaw);
+  sim::SceneGeometry scene = world->sceneGeometry();
+  sim::Sensors sensors(
+      sim::SensorsOptions::fromSpecs(world->robot().camera(), world->robot().lasers(), 1));
   sensors.sync(scene);
   sim::RgbdFrame frame;
   const double pixels = 640.0 * 480.0;
@@ -86,9 +96,8 @@ void runSensorsBench(const Options& options, std::vector<Figure>& figures) {
   const Rate bare_fps_1 =
       rate(min_s, 10, [&](int) { camera_1.traceBare(sensors.embreeScene(), X_WC); });
 
-  // Lasers: one sweep of 541 beams on one core, the base in the aisle facing the table.
+  // Lasers: one sweep of 541 beams on one core, the base at the view point.
   sim::LaserScan scan;
-  const Eigen::Isometry3d X_WB = sim::testing::planarPose(0.0, -1.3, 0.0, 0.0);
   const Rate scans_per_s = rate(min_s, 200, [&](int i) {
     sensors.scanLaser(static_cast<std::size_t>(i % 2), X_WB, i * 0.08, scan);
   });
@@ -111,7 +120,7 @@ void runSensorsBench(const Options& options, std::vector<Figure>& figures) {
   figures.push_back({"laser_mrays_per_s", scans_per_s.per_s * 541 / 1e6, "Mrays/s", ""});
   figures.push_back(
       {"host_load_average_1min", loadAverage(), "", "figures are shared-core if > 2"});
-  (void)scene_note;
+  figures.push_back({"sensors_scene_bodies", static_cast<double>(scene.bodies.size()), "", ""});
 }
 
 }  // namespace evb::bench
