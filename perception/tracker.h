@@ -23,23 +23,28 @@ enum class Verdict {
 };
 std::string_view toString(Verdict verdict);
 
-/// Thresholds of the quality gate; the defaults are calibrated on rendered images of the parts
-/// (tests/bench/perception_bench.cpp prints the distributions they were chosen from).
+/// Thresholds of the quality gate, calibrated on 200 rendered tray views (50 per class, sim's
+/// Embree camera, clicks with sigma 2 px) and the same views with wrong clicks; figures from
+/// `evb_perception_bench` (tests/bench/perception_bench.cpp), good p99 / wrong p10 in brackets.
 struct QualityGate {
-  double max_init_residual_px = 12.0;      // clicks vs the model projected at the initial pose
-  double max_click_residual_px = 10.0;     // clicks vs the model projected at the tracked pose
-  double max_projection_error_deg = 25.0;  // ViSP's mean edge/gradient angle at the tracked pose
-  double min_valid_edge_share = 0.55;      // valid moving edges / all moving edges
+  double max_init_residual_px = 12.0;      // clicks vs model at the initial pose (4.4 / 2.0:
+                                           // only wrong order fails here, wrong parts fit)
+  double max_click_residual_px = 10.0;     // clicks vs model at the tracked pose (6.8 / 29)
+  double max_projection_error_deg = 25.0;  // ViSP's mean edge/gradient angle (good p99 8.6)
+  double min_valid_edge_share = 0.55;      // valid moving edges / expected sites (good p01 0.87)
   int min_valid_edges = 20;
   double depth_tolerance_m = 0.006;     // plus 3 sigma of the depth noise at that range
-  double min_depth_inlier_share = 0.6;  // model samples whose depth agrees with the frame
+  double min_depth_inlier_share = 0.6;  // visible model surface agreeing with depth (p01 0.84)
   double min_grasp_face_cos = 0.1;      // cos of the grasp face normal vs the view ray
 };
 
 /// Settings of the tracker itself.
 struct TrackerConfig {
-  bool use_depth = true;  // add ViSP dense-depth features (edges only when false)
-  int me_range_px = 8;    // moving-edge search range; 20 px traps on thin parts' edges
+  // Dense depth on top of the moving edges (60 views, same clicks): edges alone 0.76 mm /
+  // 0.33 deg median, p90 11 mm; edges + depth 0.30 mm / 0.04 deg, p90 1.4 mm, at 9 vs 4 ms CPU.
+  // Thin plates and the small bracket need depth to fix their distance.
+  bool use_depth = true;
+  int me_range_px = 8;  // moving-edge search range; 20 px traps on thin parts' edges
   double me_sample_step_px = 4.0;
   double me_threshold = 1500.0;  // ViSP 3.5 likelihood threshold (unnormalised)
   int track_iterations = 4;      // track() calls on the same frame to converge
