@@ -568,19 +568,34 @@ struct World::Impl {
     std::vector<detail::ContactPoint> pts;
     // Robot link kinematics (prescribed bodies) once per evaluation.
     std::vector<BodyKinematics> link_kin;
+    std::vector<Eigen::AlignedBox3d> link_box;
     link_kin.reserve(link_colliders.size());
     for (const auto& [link, col] : link_colliders) {
       BodyKinematics kb = kinematicsOf(s, robot_mobods[link_body[link]].getMobilizedBodyIndex());
       Eigen::Isometry3d X_WL_ = kb.X_WB * X_BodyLink[link];
       link_kin.push_back(
           {X_WL_, kb.w, kb.v + kb.w.cross(X_WL_.translation() - kb.X_WB.translation())});
+      link_box.push_back(col.aabbInWorld(X_WL_, 0.0));
+    }
+    // Every part's pose and bounds once per evaluation.
+    std::vector<BodyKinematics> part_kin(parts.size());
+    std::vector<Eigen::AlignedBox3d> part_box(parts.size());
+    for (std::size_t j = 0; j < parts.size(); ++j) {
+      const PartRuntime& b = parts[j];
+      bool dynamic = !b.asleep || static_cast<int>(j) == held;
+      part_kin[j] = dynamic
+                        ? kinematicsOf(s, b.mobod)
+                        : BodyKinematics{b.X_WO, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+      part_box[j] = b.collider.aabbInWorld(part_kin[j].X_WB, 0.0);
     }
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const PartRuntime& a = parts[i];
       if (a.asleep || static_cast<int>(i) == held) continue;
-      BodyKinematics ka = kinematicsOf(s, a.mobod);
+      const BodyKinematics& ka = part_kin[i];
       Eigen::Vector3d com_a = ka.X_WB * a.cls->com_O_m;
-      Eigen::AlignedBox3d box_a = a.collider.aabbInWorld(ka.X_WB, 0.002);
+      Eigen::AlignedBox3d box_a = part_box[i];
+      box_a.min().array() -= 0.002;
+      box_a.max().array() += 0.002;
       const Inertial ia = inertialOf(a, ka.X_WB);
       for (const StaticCollider& st : statics) {
         if (!box_a.intersects(st.aabb)) continue;
@@ -598,7 +613,7 @@ struct World::Impl {
       }
       for (std::size_t l = 0; l < link_colliders.size(); ++l) {
         const detail::Collider& col = link_colliders[l].second;
-        if (!box_a.intersects(col.aabbInWorld(link_kin[l].X_WB, 0.0))) continue;
+        if (!box_a.intersects(link_box[l])) continue;
         pts.clear();
         detail::findContacts(a.collider, ka.X_WB, com_a, col, link_kin[l].X_WB,
                              link_kin[l].X_WB.translation(), true, pts);
@@ -609,11 +624,8 @@ struct World::Impl {
         const PartRuntime& b = parts[j];
         bool b_free = !b.asleep && static_cast<int>(j) != held;
         if (b_free && j < i) continue;  // the pair was handled from b's side
-        BodyKinematics kb =
-            b_free || static_cast<int>(j) == held
-                ? kinematicsOf(s, b.mobod)
-                : BodyKinematics{b.X_WO, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-        if (!box_a.intersects(b.collider.aabbInWorld(kb.X_WB, 0.0))) continue;
+        if (!box_a.intersects(part_box[j])) continue;
+        const BodyKinematics& kb = part_kin[j];
         pts.clear();
         detail::findContacts(a.collider, ka.X_WB, com_a, b.collider, kb.X_WB,
                              kb.X_WB * b.cls->com_O_m, true, pts);
@@ -910,7 +922,7 @@ struct World::Impl {
     for (std::size_t i = 0; i < parts.size(); ++i) {
       const PartRuntime& p = parts[i];
       if (p.asleep) continue;
-      if (static_cast<int>(i) == held || p.v_WO.norm() > options.sleep_speed_mps ||
+      if (static_cast<int>(i) == held || p.v_WO.norm() > 2.5 * options.sleep_speed_mps ||
           p.w_W.norm() > 10.0 * options.sleep_speed_mps) {
         movers.push_back(p.collider.aabbInWorld(p.X_WO, 0.01));
       }
@@ -990,18 +1002,34 @@ struct World::Impl {
         PartRuntime& p = parts[i];
         if (p.asleep || static_cast<int>(i) == held) continue;
         Eigen::Vector3d v_com = p.v_WO + p.w_W.cross(p.X_WO.linear() * p.cls->com_O_m);
-        if (v_com.norm() < options.sleep_speed_mps &&
-            p.w_W.norm() < 10.0 * options.sleep_speed_mps) {
-          p.rest_time_s += h;
-        } else {
-          p.rest_time_s = 0.0;
+        bool slow =
+            v_com.norm() < options.sleep_speed_mps && p.w_W.norm() < 10.0 * options.sleep_speed_mps;
+        p.rest_time_s = slow ? p.rest_time_s + h : 0.0;
+      }
+      // A resting part sleeps only with every awake part it touches (a stack sleeps as one island;
+      // putting half a stack to sleep would jolt the other half awake again).
+      std::vector<int> ready;
+      for (std::size_t i = 0; i < parts.size(); ++i) {
+        const PartRuntime& p = parts[i];
+        if (p.asleep || static_cast<int>(i) == held) continue;
+        bool lost = p.X_WO.translation().z() < -1.0;  // fell out of the world
+        if (p.rest_time_s < options.sleep_after_s && !lost) continue;
+        bool blocked = false;
+        Eigen::AlignedBox3d box = p.collider.aabbInWorld(p.X_WO, 0.01);
+        for (std::size_t j = 0; j < parts.size() && !blocked && !lost; ++j) {
+          const PartRuntime& q = parts[j];
+          if (j == i || q.asleep) continue;
+          bool q_resting = static_cast<int>(j) != held && q.rest_time_s >= options.sleep_after_s;
+          if (!q_resting && box.intersects(q.collider.aabbInWorld(q.X_WO, 0.01))) blocked = true;
         }
-        if (p.rest_time_s >= options.sleep_after_s || p.X_WO.translation().z() < -1.0) {
-          p.asleep = true;
-          p.v_WO.setZero();
-          p.w_W.setZero();
-          sim_dirty = true;
-        }
+        if (!blocked) ready.push_back(static_cast<int>(i));
+      }
+      for (int i : ready) {
+        PartRuntime& p = parts[i];
+        p.asleep = true;
+        p.v_WO.setZero();
+        p.w_W.setZero();
+        sim_dirty = true;
       }
     }
     // Obstacles with a lifetime.

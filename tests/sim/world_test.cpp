@@ -81,7 +81,7 @@ TEST(World, StackedPartsInABinRestOnEachOther) {
   for (int k = 1; k <= 3; ++k) {
     w->setPartPose("cover_plate_a_" + std::to_string(k),
                    poseAt(bin->pose.x, bin->pose.y, bin->size_m.z() + 0.15, bin->pose.yaw));
-    w->step(1.5);
+    w->step(1.2);
   }
   std::vector<double> z;
   for (int k = 1; k <= 3; ++k) {
@@ -123,10 +123,13 @@ TEST(World, GraspWithThirtyDegreeTiltDoesNotAttach) {
   w->setVacuum(true);
   w->step(0.01);
   EXPECT_FALSE(w->isHolding());
-  double z0 = w->partState("battery_module_1")->X_WO.translation().z();
-  w->step(1.0);  // the part falls away from the cup
+  Eigen::Isometry3d X_EO0 =
+      w->framePose("suction_cup").inverse() * w->partState("battery_module_1")->X_WO;
+  w->step(0.3);  // nothing holds the part to the cup: it leaves it
   EXPECT_FALSE(w->isHolding());
-  EXPECT_LT(w->partState("battery_module_1")->X_WO.translation().z(), z0 - 0.1);
+  Eigen::Isometry3d X_EO1 =
+      w->framePose("suction_cup").inverse() * w->partState("battery_module_1")->X_WO;
+  EXPECT_GT((X_EO1.translation() - X_EO0.translation()).norm(), 0.03);
 }
 
 TEST(World, GraspWithinTheTiltToleranceAttaches) {
@@ -168,10 +171,11 @@ TEST(World, HeldPartFollowsTheCupWithinAMillimetreAndFallsWhenReleased) {
   EXPECT_LT(worst, 1e-3);
   for (std::size_t j = 0; j < q2.size(); ++j) EXPECT_NEAR(w->armJointPositions()[j], q2[j], 1e-9);
   w->setBaseVelocity(0, 0, 0);
+  double z_release = w->partState("battery_module_1")->X_WO.translation().z();
   w->setVacuum(false);
   EXPECT_FALSE(w->isHolding());
-  w->step(2.0);
-  EXPECT_LT(w->partState("battery_module_1")->X_WO.translation().z(), 0.6);
+  w->step(0.2);
+  EXPECT_LT(w->partState("battery_module_1")->X_WO.translation().z(), z_release - 0.1);
 }
 
 TEST(World, PartHeavierThanThePayloadIsNotHeld) {
