@@ -129,6 +129,28 @@ void Costmap::markObstacle(double x, double y) {
   if (inBounds(c.ix, c.iy)) obstacle_[index(c.ix, c.iy)] = 1;
 }
 
+void Costmap::clearObstaclesFartherThan(double x, double y, double radius_m) {
+  const double r2 = radius_m * radius_m;
+  for (int iy = 0; iy < height(); ++iy) {
+    for (int ix = 0; ix < width(); ++ix) {
+      const Eigen::Vector2d c = cellCenter(ix, iy);
+      if ((c.x() - x) * (c.x() - x) + (c.y() - y) * (c.y() - y) > r2) obstacle_[index(ix, iy)] = 0;
+    }
+  }
+  refresh();
+}
+
+void Costmap::clearObstaclesNear(double x, double y, double radius_m) {
+  const double r2 = radius_m * radius_m;
+  for (int iy = 0; iy < height(); ++iy) {
+    for (int ix = 0; ix < width(); ++ix) {
+      const Eigen::Vector2d c = cellCenter(ix, iy);
+      if ((c.x() - x) * (c.x() - x) + (c.y() - y) * (c.y() - y) <= r2) obstacle_[index(ix, iy)] = 0;
+    }
+  }
+  refresh();
+}
+
 void Costmap::clearObstacleLayer() {
   std::fill(obstacle_.begin(), obstacle_.end(), 0);
   refresh();

@@ -48,6 +48,11 @@ class Costmap {
   /// refresh() afterwards.
   void markObstacle(double x, double y);
   void clearObstacleLayer();
+  /// Recovery: forgets laser marks farther than radius_m from (x, y) (they may be stale: an
+  /// obstacle that left where no beam has looked since), then refreshes.
+  void clearObstaclesFartherThan(double x, double y, double radius_m);
+  /// Forgets laser marks within radius_m of (x, y), then refreshes.
+  void clearObstaclesNear(double x, double y, double radius_m);
   /// Recomputes distances and costs from both layers.
   void refresh();
 

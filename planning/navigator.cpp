@@ -86,6 +86,20 @@ bool Navigator::plan(double time_s) {
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Pose2 start = amcl_.estimate();
   PlanResult r = astar_.plan(costmap_, start, goal_);
+  if (!r.ok && r.reason != "start_out_of_map" && r.reason != "goal_out_of_map") {
+    // Recovery (as ROS's clear-costmap): laser marks far from the robot may be stale, e.g. an
+    // obstacle that has gone from where no beam has looked since. Keep what is near (beyond the
+    // band's horizon) and try again.
+    costmap_.clearObstaclesFartherThan(start.x, start.y, config_.recovery_keep_radius_m);
+    r = astar_.plan(costmap_, start, goal_);
+    if (r.reason == "goal_in_collision" && !static_costmap_.footprintCollides(goal_)) {
+      // Marks on the goal that the lasers cannot check from here: drop them; if the obstacle is
+      // real the lasers mark it again on the way and the band breaks there.
+      costmap_.clearObstaclesNear(goal_.x, goal_.y,
+                                  config_.robot.footprint.circumscribedRadius() + 0.2);
+      r = astar_.plan(costmap_, start, goal_);
+    }
+  }
   stats_.last_plan_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ++stats_.global_plans;

@@ -35,6 +35,7 @@ struct NavigatorConfig {
   double lost_time_s = 2.0;             // ... for this long
   double safety_horizon_s = 0.8;        // the command is rolled out this long against the costmap
   double safety_padding_m = 0.036;      // footprint padding of that check (planning uses more)
+  double recovery_keep_radius_m = 5.0;  // a failed plan forgets laser marks farther than this
   double stuck_replan_s = 1.0;          // held by the safety check this long: plan again from here
 };
 

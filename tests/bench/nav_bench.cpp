@@ -170,7 +170,9 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
     sim::Pose2 at = poses.start;
     planning::testing::KinematicBase base(poses.start, config.robot.limits, 2);
     double now = 0.0;
-    int success = 0;
+    int success = 0, with_obstacle = 0;
+    const char* trace_env = std::getenv("EVB_NAV_BENCH_TRACE");
+    const int trace = trace_env ? std::atoi(trace_env) : -1;
     for (int g = 0; g < goals; ++g) {
       const sim::Pose2 goal = targets[(g * 5 + 1) % targets.size()];
       if (std::hypot(goal.x - at.x, goal.y - at.y) < 0.2) continue;
@@ -183,8 +185,17 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
       bool spawned = false;
       const double spawn_ahead = ahead(rng), spawn_lateral = lateral(rng);
       const bool box = coin(rng) < 0.5;
-      o.on_tick = [&](double, const sim::Pose2& truth, planning::testing::Scene2& s) {
+      o.on_tick = [&](double t, const sim::Pose2& truth, planning::testing::Scene2& s) {
         if (nav.amcl().updates() > 0) amcl_ms.push_back(nav.amcl().lastUpdateMs());
+        if (trace == g) {
+          const sim::Pose2 e = nav.estimate();
+          std::fprintf(stderr,
+                       "  t=%.2f true (%.2f %.2f %.2f) est (%.2f %.2f %.2f) reason '%s' "
+                       "plans %d breaks %d stops %d path %zu\n",
+                       t, truth.x, truth.y, truth.yaw, e.x, e.y, e.yaw, nav.reason().c_str(),
+                       nav.stats().global_plans, nav.stats().band_breaks, nav.stats().safety_stops,
+                       nav.globalPath().size());
+        }
         if (spawned || nav.globalPath().size() < 2) return;
         spawned = true;
         // The case-B policy: a human-sized primitive on the planned path, ahead of the robot.
@@ -202,11 +213,14 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
           } else {
             s.circles.push_back({cx, cy, 0.25});
           }
+          if (trace == g) std::fprintf(stderr, "  obstacle at (%.2f %.2f) box %d\n", cx, cy, box);
           return;
         }
       };
       DriveResult r = planning::testing::drive(nav, scene, at, goal, o);
       success += r.status == planning::NavStatus::kSucceeded && !r.collided;
+      with_obstacle += !scene.boxes.empty() && scene.boxes.size() > base_scene.boxes.size();
+      with_obstacle += scene.circles.size() > base_scene.circles.size();
       if (std::getenv("EVB_NAV_BENCH_VERBOSE")) {
         std::fprintf(stderr, "case_b goal %d (%.2f %.2f %.2f): status %d %s collided %d t %.1f s\n",
                      g, goal.x, goal.y, goal.yaw, static_cast<int>(r.status), r.reason.c_str(),
@@ -218,6 +232,9 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
     }
     figures.push_back(
         {"nav_success_rate_case_b", static_cast<double>(success) / goals, "", "1.0 over 50 goals"});
+    // Drives too short for the policy's 1.5-3 m look-ahead (or ending within 1 m) get none.
+    figures.push_back(
+        {"nav_case_b_drives_with_obstacle", static_cast<double>(with_obstacle), "", ""});
   }
   figures.push_back({"nav_time_vs_ideal", percentile(time_ratio, 0.5), "x",
                      "median time / (path length / 0.9 m/s)"});
