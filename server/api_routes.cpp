@@ -7,12 +7,14 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "server/api.h"
 #include "server/run_manager.h"
 // After Eigen (via run.h): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include <httplib.h>
 
+#include "bt/error.h"
 #include "sim/scenario_error.h"
 
 namespace evb::server {
@@ -52,6 +54,9 @@ Handler guarded(Handler handler) {
       sendError(res, 409, "conflict", error.what(), req.path);
     } catch (const sim::ScenarioError& error) {
       sendError(res, 422, "bad_scenario", error.what(), error.file() + "#" + error.where());
+    } catch (const bt::BtError& error) {
+      // The scenario's tree does not load (an asset problem, like a bad scenario file).
+      sendError(res, 422, "bad_tree", error.what(), req.path);
     } catch (const std::invalid_argument& error) {
       sendError(res, 422, "invalid_value", error.what(), req.path);
     } catch (const std::exception& error) {
@@ -250,6 +255,19 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                   live_run->run->resume();
                 } else {
                   live_run->run->stop();
+                }
+                // The run thread takes the command at its next tick: answer with the new status
+                // (waiting at most 2 s for it).
+                const auto done = [&] {
+                  std::shared_ptr<const RunSnapshot> snapshot = live_run->run->snapshot();
+                  if (!snapshot) return false;
+                  if (action == "pause") return snapshot->status == RunStatus::kPaused;
+                  if (action == "resume") return snapshot->status != RunStatus::kPaused;
+                  return !isActive(snapshot->status);
+                };
+                const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+                while (!done() && std::chrono::steady_clock::now() < deadline) {
+                  std::this_thread::sleep_for(std::chrono::milliseconds(10));
                 }
                 sendJson(res, runJson(manager, id));
               }));
