@@ -544,7 +544,7 @@ struct World::Impl {
       double k = m_n * omega * omega;
       double c = 2.0 * kContactZeta * m_n * omega;
       double vn = v_rel.dot(cp.n_W);
-      double fn = k * cp.depth - c * vn;
+      double fn = k * std::min(cp.depth, 0.01) - c * vn;  // deep squeezes saturate
       if (fn <= 0.0) continue;
       Eigen::Vector3d f = fn * cp.n_W;
       Eigen::Vector3d vt = v_rel - vn * cp.n_W;
@@ -967,15 +967,42 @@ struct World::Impl {
       }
       micro_steps = std::clamp(static_cast<int>(std::ceil(vmax * h / 0.0005)), 1, 8);
       const double t0 = static_cast<double>(n_steps) * h;
-      for (int k = 1; k < micro_steps; ++k) integ->stepTo(t0 + h * k / micro_steps);
-      integ->stepTo(t1);
+      bool failed = false;
+      try {
+        for (int k = 1; k < micro_steps; ++k) integ->stepTo(t0 + h * k / micro_steps);
+        integ->stepTo(t1);
+      } catch (const std::exception& e) {
+        // A prescribed robot driven through parts can squeeze them without bound; rather than
+        // abort the run, freeze the awake parts where they were and carry on.
+        logger()->warn("sim: integration failed at t={:.3f} s ({}); awake parts frozen", now(),
+                       e.what());
+        failed = true;
+      }
+      if (failed) {
+        for (std::size_t i = 0; i < parts.size(); ++i) {
+          if (static_cast<int>(i) == held) continue;
+          parts[i].asleep = true;
+          parts[i].v_WO.setZero();
+          parts[i].w_W.setZero();
+        }
+        sim_dirty = true;
+        sim_active = false;
+      }
       const SimTK::State& s = integ->getState();
-      for (std::size_t i = 0; i < parts.size(); ++i) {
+      for (std::size_t i = 0; i < parts.size() && !failed; ++i) {
         PartRuntime& p = parts[i];
         if (p.asleep) continue;
         const SimTK::MobilizedBody& m = matter.getMobilizedBody(p.mobod);
-        p.X_WO = fromSimTK(m.getBodyTransform(s));
+        Eigen::Isometry3d X = fromSimTK(m.getBodyTransform(s));
         const SimTK::SpatialVec& V = m.getBodyVelocity(s);
+        if (!X.matrix().allFinite() || !std::isfinite(V[0].norm() + V[1].norm())) {
+          p.asleep = true;  // keep the last good pose
+          p.v_WO.setZero();
+          p.w_W.setZero();
+          sim_dirty = true;
+          continue;
+        }
+        p.X_WO = X;
         p.w_W = fromVec3(V[0]);
         p.v_WO = fromVec3(V[1]);
         p.pose_version++;

@@ -20,8 +20,8 @@ double cpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-// Drives the base along a square-ish loop and swings the arm between home and LookAtTable, as a
-// mission does between grasps; returns sim seconds per CPU second.
+// Drives the base back and forth and swings the arm between home and LookAtTable, as a mission
+// does between grasps; returns sim seconds per CPU second.
 double idleRtf(sim::World& w, double sim_s, double* step_us) {
   const std::vector<double> home = w.robot().armHome();
   const std::vector<double> look = w.scenario().look_at_table_rad;
@@ -30,13 +30,12 @@ double idleRtf(sim::World& w, double sim_s, double* step_us) {
   const double cpu0 = cpuSeconds();
   for (int i = 0; i < steps; ++i) {
     if (i % 400 == 0) {  // every 4 s: a new base command and a new arm motion
-      int phase = (i / 400) % 4;
-      const double v[4][3] = {
-          {0.6, 0.0, 0.2}, {0.0, 0.5, -0.2}, {-0.6, 0.0, 0.3}, {0.0, -0.5, -0.3}};
-      w.setBaseVelocity(v[phase][0], v[phase][1], v[phase][2]);
+      // Back and forth along the free strip by the start pose (x = -3.6), away from the parts.
+      int phase = (i / 400) % 2;
+      w.setBaseVelocity(0.0, phase == 0 ? 0.6 : -0.6, phase == 0 ? 0.05 : -0.05);
       sim::JointTrajectory tr;
       tr.times_s = {3.0};
-      tr.positions_rad = {phase % 2 == 0 ? look : home};
+      tr.positions_rad = {phase == 0 ? look : home};
       w.setArmTrajectory(tr);
     }
     w.step(dt);
