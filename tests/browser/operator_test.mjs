@@ -132,7 +132,12 @@ try {
   await page.selectOption('#operator-select', 'web');
   await page.fill('#rtf-input', '0');
   await page.click('#start-btn');
-  await page.waitForFunction(() => /run=/.test(location.hash), null, {timeout: 60000});
+  await page.waitForFunction(() => /run=/.test(location.hash) || !document.getElementById('banner').hidden,
+                             null, {timeout: 60000});
+  if (!/run=/.test(await page.evaluate(() => location.hash))) {
+    await page.screenshot({path: join(out, '01-start-failed.png')});
+    throw new Error(`the page could not start the run: ${await page.textContent('#banner')}`);
+  }
   const runId = /run=([^&]+)/.exec(await page.evaluate(() => location.hash))[1];
   log('run', runId, 'started from the page');
   await page.screenshot({path: join(out, '01-started.png')});
