@@ -523,6 +523,17 @@ std::vector<std::uint8_t> Tracker::overlayRgb(const sim::RgbdFrame& frame,
   cv::Mat image(K.height, K.width, CV_8UC3, out.data());
   auto& t = impl_->trackerFor(part_class);
   const vpCameraParameters cam(K.fx, K.fy, K.cx, K.cy);
+  t.setCameraParameters(cam);
+  // getModelForDisplay() draws only what an initialised tracker sees: initialise at X_CO.
+  auto& I = impl_->grey;
+  I.resize(static_cast<unsigned int>(K.height), static_cast<unsigned int>(K.width));
+  vpImageConvert::RGBToGrey(const_cast<unsigned char*>(frame.rgb.data()), I.bitmap,
+                            static_cast<unsigned int>(K.width * K.height));
+  try {
+    t.initFromPose(I, toVisp(X_CO));
+  } catch (const vpException& e) {
+    throw PerceptionError(std::string("overlay: ViSP cannot place the model: ") + e.getMessage());
+  }
   const auto lines = t.getModelForDisplay(static_cast<unsigned int>(K.width),
                                           static_cast<unsigned int>(K.height), toVisp(X_CO), cam);
   const cv::Scalar green(40, 255, 40);  // the buffer is RGB

@@ -148,10 +148,16 @@ TEST_F(TrackerTest, OverlayDrawsTheModelEdgesAtThePose) {
   // The midpoint of the top face's first edge is drawn green; a far image corner is untouched.
   const Eigen::Vector3d mid = 0.5 * (model.faces[0].vertices[0] + model.faces[0].vertices[1]);
   const ImagePoint q = project(K, view.X_CO_true * mid);
-  const std::size_t i = 3 * (static_cast<std::size_t>(std::lround(q.v)) * K.width +
-                             static_cast<std::size_t>(std::lround(q.u)));
-  EXPECT_GT(rgb[i + 1], 200);
-  EXPECT_LT(rgb[i + 0], 120);
+  // The line is anti-aliased: look for its green core within 2 px of the projected edge.
+  bool green = false;
+  for (int dv = -2; dv <= 2; ++dv) {
+    for (int du = -2; du <= 2; ++du) {
+      const std::size_t i = 3 * (static_cast<std::size_t>(std::lround(q.v) + dv) * K.width +
+                                 static_cast<std::size_t>(std::lround(q.u) + du));
+      green = green || (rgb[i + 1] > 220 && rgb[i] < 100 && rgb[i + 2] < 100);
+    }
+  }
+  EXPECT_TRUE(green);
   EXPECT_EQ(rgb[0], view.frame.rgb[0]);
   const auto png = tracker_->overlayPng(view.frame, PartClass::kCoverPlateB, view.X_CO_true);
   const cv::Mat decoded = cv::imdecode(png, cv::IMREAD_COLOR);
