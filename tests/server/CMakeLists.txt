@@ -6,7 +6,7 @@ evb_add_test_suite(evb_store_tests unit
 if(EVB_HAVE_RUN)
   evb_add_test_suite(evb_server_api_tests unit
     SOURCES http_api_test.cpp
-    LIBS evb_server nlohmann_json::nlohmann_json)
+    LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
   evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
     SOURCES http_run_test.cpp
     LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})

@@ -2,8 +2,10 @@
 // files, access token, every error path of the request bodies, unknown runs, past runs after a
 // restart.
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 
+#include "server/api.h"
 #include "tests/server/server_fixture.h"
 
 namespace evb::server::testing {
@@ -291,6 +293,41 @@ TEST(HttpApi, PastRunsAreListedAfterARestart) {
   httplib::Result pause = client.Post("/api/runs/1/pause", "", "application/json");
   ASSERT_TRUE(pause);
   EXPECT_EQ(pause->status, 409);
+}
+
+TEST(HttpApi, EachScenarioHasAMapViewWithItsBinsAndAFreeStartCell) {
+  ResultsStore store(":memory:");
+  RunManager manager(RunManager::Options{sourceRoot()}, store);
+  ApiContext context(manager, sourceRoot());
+  const std::vector<std::string> names = scenarioNames(sourceRoot());
+  ASSERT_FALSE(names.empty());
+  for (const std::string& name : names) {
+    std::shared_ptr<const SceneView> view = sceneView(context, name);
+    EXPECT_EQ(sceneView(context, name), view) << "built once per scenario";
+    const json& map = view->info["map"];
+    const int width = map["width"];
+    const int height = map["height"];
+    const double resolution = map["resolution_m"];
+    ASSERT_GT(width, 0) << name;
+    const cv::Mat image =
+        cv::imdecode(std::vector<unsigned char>(view->map_png.begin(), view->map_png.end()),
+                     cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(image.cols, width) << name;
+    ASSERT_EQ(image.rows, height) << name;
+    std::ifstream in(std::filesystem::path(sourceRoot()) / "assets/scenarios" / (name + ".json"));
+    const json scenario = json::parse(in);
+    EXPECT_EQ(view->info["bins"].size(), scenario["bins"].size()) << name;
+    // The robot's start cell is free (white); the tray centre lies in the table (black).
+    const auto pixel = [&](double x, double y) {
+      const int ix = static_cast<int>((x - map["origin"]["x"].get<double>()) / resolution);
+      const int iy = static_cast<int>((y - map["origin"]["y"].get<double>()) / resolution);
+      return static_cast<int>(image.at<unsigned char>(height - 1 - iy, ix));
+    };
+    const json& start = view->info["start_pose"];
+    EXPECT_EQ(pixel(start["x"], start["y"]), 255) << name;
+    const json& tray = view->info["tray"]["center"];
+    EXPECT_EQ(pixel(tray[0], tray[1]), 0) << name;
+  }
 }
 
 }  // namespace
