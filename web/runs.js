@@ -96,7 +96,7 @@ function drawChart(summary, names) {
   ctx.clearRect(0, 0, canvas.width, canvas.height);
   if (!names.length) return;
   const maxTime = Math.max(1, ...names.map((n) => Number(summary.classes[n].time_s_mean)));
-  const top = 16, bottom = canvas.height - 34, height = bottom - top;
+  const top = 32, bottom = canvas.height - 34, height = bottom - top;
   const slot = (canvas.width - 20) / names.length;
   ctx.font = '11px sans-serif';
   ctx.fillStyle = '#333';
