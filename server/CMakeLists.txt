@@ -3,6 +3,7 @@
 # evb_mission: mission runs and their results (the lead's block; tests link it).
 add_library(evb_mission STATIC
   mission_report.cpp
+  run.cpp
 )
 evb_warnings(evb_mission)
 target_include_directories(evb_mission PUBLIC ${CMAKE_SOURCE_DIR})
@@ -10,8 +11,7 @@ target_link_libraries(evb_mission PUBLIC evb_skills PRIVATE nlohmann_json::nlohm
                       spdlog::spdlog)
 
 # evb_store: the SQLite results store; evb_server: the run manager and the REST/SSE API (the
-# server helper's block; tests link them). Until server/run.cpp exists nothing that creates a Run
-# can link; a development build may point EVB_DEV_RUN_SOURCE at a stand-in.
+# server helper's block; tests link them).
 add_library(evb_store STATIC
   results_store.cpp
 )
@@ -30,26 +30,16 @@ evb_warnings(evb_server)
 target_include_directories(evb_server PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evb_server PUBLIC evb_store evb_mission nlohmann_json::nlohmann_json
                       spdlog::spdlog PkgConfig::HTTPLIB ${OpenCV_LIBS} Threads::Threads)
-set(EVB_DEV_RUN_SOURCE "" CACHE FILEPATH "Development stand-in for server/run.cpp (empty: none)")
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/run.cpp)
-  set(EVB_HAVE_RUN ON CACHE INTERNAL "")
-elseif(EVB_DEV_RUN_SOURCE)
-  target_sources(evb_server PRIVATE ${EVB_DEV_RUN_SOURCE})
-  set(EVB_HAVE_RUN ON CACHE INTERNAL "")
-else()
-  set(EVB_HAVE_RUN OFF CACHE INTERNAL "")
-endif()
 
 add_executable(evbsort
   main.cpp
   cmd_bench.cpp
   cmd_map.cpp
+  cmd_run.cpp
   cmd_tree.cpp
   cmd_runs.cpp
+  cmd_serve.cpp
 )
-if(EVB_HAVE_RUN)
-  target_sources(evbsort PRIVATE cmd_serve.cpp)
-endif()
 evb_warnings(evbsort)
 target_include_directories(evbsort PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(evbsort PRIVATE EVB_SOURCE_ROOT="${EVB_SOURCE_ROOT}")

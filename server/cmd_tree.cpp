@@ -8,6 +8,7 @@
 #include "bt/factory.h"
 #include "bt/tree.h"
 #include "bt/xml.h"
+#include "bt/skills/skills.h"
 #include "server/commands.h"
 
 namespace evb::server {
@@ -18,6 +19,8 @@ namespace {
 // (their registration call goes here).
 std::unique_ptr<bt::Factory> makeFactory() {
   auto factory = std::make_unique<bt::Factory>();
+  // The robot's skills, for their models only (no robot is attached to a validated tree).
+  skills::registerSkills(*factory, nullptr);
   return factory;
 }
 

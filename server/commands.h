@@ -20,6 +20,8 @@ using Action = std::function<int()>;
 void addBenchCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 
 }  // namespace evb::server

@@ -27,7 +27,9 @@ int main(int argc, char** argv) {
   evb::server::Action action;
   evb::server::addBenchCommand(app, globals, action);
   evb::server::addMapCommand(app, globals, action);
+  evb::server::addRunCommand(app, globals, action);
   evb::server::addTreeCommand(app, globals, action);
+  evb::server::addServeCommand(app, globals, action);
   evb::server::addRunsCommand(app, globals, action);
 
   try {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "server/mission_report.h"
 #include "sim/types.h"
 
 namespace evb::server {
@@ -63,6 +64,8 @@ struct CameraImage {
   double time_s = 0.0;
   std::string rgb_png;
   std::string depth_png;  // 16-bit, mm
+  sim::CameraIntrinsics intrinsics;
+  Eigen::Isometry3d X_WC_true = Eigen::Isometry3d::Identity();  // ground truth, tests and metrics
 };
 
 /// One node of the tree with its live status, for the tree view.
@@ -157,6 +160,10 @@ class Run {
 
   /// The report JSON of DESIGN.md section 4 for this run (one trial), as far as it has come.
   std::string reportJson() const;
+  /// The same as a value (outcome of every part judged from the world's truth now).
+  TrialResult trialResult() const;
+  /// The scenario's collection order of the classes ("cover_plate_a", ...).
+  std::vector<std::string> classOrder() const;
 
   using EventListener = std::function<void(const RunEvent&)>;
   /// Listeners are called on the run thread; they must be quick (queue and return).

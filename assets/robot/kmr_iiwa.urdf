@@ -38,8 +38,8 @@
   <joint name="iiwa_joint_2" type="revolute"><parent link="iiwa_link_1"/><child link="iiwa_link_2"/><origin xyz="0 0 0.2025" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.094395" upper="2.094395" velocity="1.48353" effort="320"/></joint>
   <link name="iiwa_link_3">
     <inertial><origin xyz="0 0.03 0.13"/><mass value="3.5"/><inertia ixx="0.025" ixy="0" ixz="0" iyy="0.0238" iyz="0" izz="0.0076"/></inertial>
-    <visual><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.2155"/></geometry><material name="kuka_orange"/></visual>
-    <collision><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.2155"/></geometry></collision>
+    <visual><origin xyz="0 0 0.07275" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.1455"/></geometry><material name="kuka_orange"/></visual>
+    <collision><origin xyz="0 0 0.07275" rpy="0 0 0"/><geometry><cylinder radius="0.08" length="0.1455"/></geometry></collision>
   </link>
   <joint name="iiwa_joint_3" type="revolute"><parent link="iiwa_link_2"/><child link="iiwa_link_3"/><origin xyz="0 0.2045 0" rpy="1.5707963267948966 0 3.141592653589793"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" velocity="1.745329" effort="176"/></joint>
   <link name="iiwa_link_4">
@@ -50,8 +50,8 @@
   <joint name="iiwa_joint_4" type="revolute"><parent link="iiwa_link_3"/><child link="iiwa_link_4"/><origin xyz="0 0 0.2155" rpy="1.5707963267948966 0 0"/><axis xyz="0 0 1"/><limit lower="-2.094395" upper="2.094395" velocity="1.308997" effort="176"/></joint>
   <link name="iiwa_link_5">
     <inertial><origin xyz="0.0001 0.021 0.076"/><mass value="3.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.00449"/></inertial>
-    <visual><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.2155"/></geometry><material name="kuka_orange"/></visual>
-    <collision><origin xyz="0 0 0.10775" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.2155"/></geometry></collision>
+    <visual><origin xyz="0 0 0.07275" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.1455"/></geometry><material name="kuka_orange"/></visual>
+    <collision><origin xyz="0 0 0.07275" rpy="0 0 0"/><geometry><cylinder radius="0.07" length="0.1455"/></geometry></collision>
   </link>
   <joint name="iiwa_joint_5" type="revolute"><parent link="iiwa_link_4"/><child link="iiwa_link_5"/><origin xyz="0 0.1845 0" rpy="-1.5707963267948966 3.141592653589793 0"/><axis xyz="0 0 1"/><limit lower="-2.96706" upper="2.96706" velocity="2.268928" effort="110"/></joint>
   <link name="iiwa_link_6">
@@ -85,5 +85,5 @@
   </link>
   <joint name="camera_joint" type="fixed"><parent link="iiwa_flange"/><child link="camera_link"/><origin xyz="0 0.075 0.03" rpy="0 0 0"/></joint>
   <link name="camera_optical_frame"/>
-  <joint name="camera_optical_joint" type="fixed"><parent link="camera_link"/><child link="camera_optical_frame"/><origin xyz="0 0 0.0125" rpy="0 0 0"/></joint>
+  <joint name="camera_optical_joint" type="fixed"><parent link="camera_link"/><child link="camera_optical_frame"/><origin xyz="0 0 0.015" rpy="0 0 0"/></joint>
 </robot>

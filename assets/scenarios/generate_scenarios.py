@@ -19,11 +19,16 @@ SHOULDER_B = (0.363, -0.184)  # the arm's shoulder in base_link (from the URDF)
 CLEARANCE = 0.10
 SIDE_Y = TRAY_OUTER[1] / 2 + CLEARANCE + BASE_HALF[1]  # 1.015: base centre beside a long side
 BIN_SIZE = (0.7, 0.5, 0.5)  # 0.1 m larger than DESIGN.md's 0.6 x 0.4: a 0.50 x 0.35 plate fits
-BINS_XY = {"bottom_left": (-1.6, -1.9), "bottom_right": (1.6, -1.9),
-           "top_left": (-1.6, 1.9), "top_right": (1.6, 1.9)}
-# Camera straight down over its side's half of the tray, image x along the table (numerical IK
-# of the URDF: camera optical frame at (0.363, -0.75, 1.45) m in base_link).
-LOOK_AT_TABLE = [0.0, 0.2974, 0.0, -0.8702, 0.0, 1.9740, 1.5708]
+BINS_XY = {"bottom_left": (-1.6, -2.2), "bottom_right": (1.6, -2.2),
+           "top_left": (-1.6, 2.2), "top_right": (1.6, 2.2)}
+# Camera straight down over its side's half of the tray, image x along the table: numerical IK of
+# the URDF for the camera optical frame at (0.363, -0.745, 1.39) m in base_link, tilted 1.5 deg
+# towards the table's centre line, collision-free
+# (the wrist less bent than at 1.45 m, where link 5 meets link 7). From 0.84 m above the tray
+# floor the image covers 0.87 x 0.65 m (y -0.08 .. 0.58 on its side): four view points per side,
+# 0.5 m apart, see every part whole, including the modules that reach 3 cm past the centre line.
+LOOK_AT_TABLE = [0.1568, 0.2235, -0.2098, -1.1263, 0.0484, 1.7701, 1.5337]
+VIEW_SHOULDER_X = [-0.75, -0.25, 0.25, 0.75]
 
 
 def pose(x, y, yaw_deg):
@@ -81,8 +86,8 @@ def common(name, description, bins, parts, order, obstacle_policy=None):
         "static_bodies": static,
         "bins": bin_list,
         "parts": parts,
-        "view_points": {"top": {"pose": side_pose("top", 0.0), "side": "top"},
-                        "bottom": {"pose": side_pose("bottom", 0.0), "side": "bottom"}},
+        "view_points": {f"{side}_view_{i + 1}": {"pose": side_pose(side, sx), "side": side}
+                        for side in ("top", "bottom") for i, sx in enumerate(VIEW_SHOULDER_X)},
         "look_at_table_rad": LOOK_AT_TABLE,
         "candidate_base_poses": candidates,
         "collection_order": [{"class": c, "n_attempts": 3} for c in order],

@@ -2,8 +2,9 @@
 <!-- The paper's Figure 2 subtree: collect n_objects parts of one class into its bin.
      Ports: object_id (part class), bin_id (the goal id of that class's bin), n_attempts (tries per
      part before it is given up), n_objects (parts of that class in the scene).
-     Each cycle: go to the nearest view point, look at the table, have the operator initialise the
-     tracker on one part, move to a base pose from which it is reachable if it is not, grasp, drive
+     Each cycle: go to the nearest view point where parts of the class may still be seen, look at
+     the table, have the operator initialise the tracker on one part (moving on to the next view
+     point while none is in view; n_view_points on the root blackboard), move to a base pose from which it is reachable if it is not, grasp, drive
      to the bin and place. A failed try is retried from the view point (another suction point, a
      replan, a re-detection where a dropped part fell); after n_attempts the part is given up with
      its reason and the next cycle goes on: one part never stops the run. -->
@@ -13,14 +14,18 @@
       <Fallback>
         <RetryUntilSuccessful num_attempts="{n_attempts}">
           <Sequence>
-            <ComputePose view_point="true" base_pose="{view_pose}"/>
-            <NavigateTo goal="{view_pose}"/>
-            <LookAtTable/>
-            <DetectObject object_id="{object_id}" target_pose="{target_pose}" part="{part}"/>
+            <RetryUntilSuccessful name="search_view_points" num_attempts="{@n_view_points}">
+              <Sequence>
+                <ComputePose view_point="true" object_id="{object_id}" target_pose="{target_pose}" base_pose="{view_pose}"/>
+                <NavigateTo goal="{view_pose}"/>
+                <LookAtTable/>
+                <DetectObject object_id="{object_id}" target_pose="{target_pose}" part="{part}"/>
+              </Sequence>
+            </RetryUntilSuccessful>
             <Fallback>
               <IsObjectReachable target_pose="{target_pose}"/>
               <Sequence>
-                <ComputePose view_point="false" target_pose="{target_pose}" base_pose="{grasp_pose}"/>
+                <ComputePose view_point="false" object_id="{object_id}" target_pose="{target_pose}" base_pose="{grasp_pose}"/>
                 <NavigateTo goal="{grasp_pose}"/>
                 <DetectObject object_id="{object_id}" target_pose="{target_pose}" part="{part}" refine="true"/>
                 <IsObjectReachable target_pose="{target_pose}"/>

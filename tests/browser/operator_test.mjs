@@ -164,10 +164,23 @@ try {
     }, request.frame, {timeout: 20000});
     const state = (await api(`/api/runs/${runId}/state`)).body;
     const clicks = clicksFor(request, state);
+    if (clicks.error && /projects wholly/.test(clicks.error)) {
+      // No part of the class is wholly in this view: a person would say so; the simulated
+      // operator's answer does (the robot moves on to the next view point).
+      log(`request ${request.request_id}: no ${request.class} in frame ${request.frame}; operator/auto`);
+      const skipped = await api(`/api/runs/${runId}/operator/auto`, {method: 'POST'});
+      check(skipped.status === 200, `operator/auto answered ${skipped.status}`);
+      answered.set(request.request_id, 'skipped');
+      continue;
+    }
     if (!check(!clicks.error, clicks.error)) break;
     check(clicks.uv.length === request.labels.length, `${clicks.uv.length} points for ${request.labels.length} labels`);
     log(`request ${request.request_id}: ${request.class} on frame ${request.frame} -> ${clicks.part}`,
         clicks.uv.map(({u, v}) => `(${u.toFixed(1)}, ${v.toFixed(1)})`).join(' '));
+    // The page polls the request: let it take this one up before clicking.
+    await page.waitForFunction((first) => document.getElementById('op-next-label').textContent === first,
+                               request.labels[0], {timeout: 20000});
+    await sleep(1000);
     const canvas = await page.locator('#camera-canvas').boundingBox();
     for (let i = 0; i < clicks.uv.length; ++i) {
       const label = await page.textContent('#op-next-label');

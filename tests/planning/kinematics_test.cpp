@@ -44,7 +44,7 @@ TEST(Kinematics, ZeroConfigurationIsTheStraightUpArm) {
   // The camera looks along the tool axis, 0.075 m beside it.
   const Eigen::Isometry3d X_BC = kin().cameraPose(q);
   EXPECT_NEAR(X_BC.linear().col(2).dot(X_BE.linear().col(2)), 1.0, 1e-12);
-  EXPECT_NEAR((X_BC.translation() - X_BF.translation()).norm(), std::hypot(0.075, 0.0425), 1e-9);
+  EXPECT_NEAR((X_BC.translation() - X_BF.translation()).norm(), std::hypot(0.075, 0.045), 1e-9);
 }
 
 TEST(Kinematics, ElbowAtNinetyDegreesMovesTheWristHorizontally) {

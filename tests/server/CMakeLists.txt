@@ -1,13 +1,11 @@
-# The server: results store (always), the REST/SSE API over real HTTP on loopback (once a Run
-# links), the browser test (Chromium + playwright-core) in tests/browser.
+# The server: results store, the REST/SSE API over real HTTP on loopback; the browser test
+# (Chromium + playwright-core) is in tests/browser.
 evb_add_test_suite(evb_store_tests unit
   SOURCES results_store_test.cpp
   LIBS evb_store nlohmann_json::nlohmann_json)
-if(EVB_HAVE_RUN)
-  evb_add_test_suite(evb_server_api_tests unit
-    SOURCES http_api_test.cpp
-    LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-  evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
-    SOURCES http_run_test.cpp
-    LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
-endif()
+evb_add_test_suite(evb_server_api_tests unit
+  SOURCES http_api_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
+  SOURCES http_run_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})

@@ -26,7 +26,7 @@ TEST(Scenario, CaseAHasThePapersPartsBinsAndOrder) {
   EXPECT_EQ(s.collection_order[2].n_objects, 8);
   EXPECT_EQ(s.collection_order[2].bin_id, "bin_battery_module");
   for (PartClass c : kAllPartClasses) ASSERT_NE(s.binFor(c), nullptr);
-  EXPECT_EQ(s.view_points.size(), 2u);
+  EXPECT_EQ(s.view_points.size(), 8u);  // four per long side: the camera sees 0.87 m of 2.2
   EXPECT_TRUE(s.basePose("top_5").has_value());
   EXPECT_TRUE(s.basePose("place_l_bracket").has_value());
   EXPECT_EQ(s.look_at_table_rad.size(), 7u);
@@ -154,8 +154,8 @@ TEST(ScenarioValidation, UnreachableBinAndBlockedPosesAreRejected) {
   EXPECT_NE(m1.find("/bins/0/place_pose"), std::string::npos) << m1;
   EXPECT_NE(m1.find("unreachable"), std::string::npos) << m1;
   std::string m2 =
-      loadEdited([](nlohmann::json& d) { d["view_points"]["top"]["pose"]["y"] = 0.5; });
-  EXPECT_NE(m2.find("/view_points/top"), std::string::npos) << m2;
+      loadEdited([](nlohmann::json& d) { d["view_points"]["top_view_2"]["pose"]["y"] = 0.5; });
+  EXPECT_NE(m2.find("/view_points/top_view_2"), std::string::npos) << m2;
   EXPECT_NE(m2.find("table"), std::string::npos) << m2;
   std::string m3 = loadEdited([](nlohmann::json& d) {
     d["parts"][0]["pose"]["x"] = 0.0;

@@ -1,0 +1,4 @@
+evb_add_test_suite(evb_e2e_tests e2e
+  TIMEOUT 600
+  SOURCES mini_run_test.cpp
+  LIBS evb_mission)
