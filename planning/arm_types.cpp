@@ -2,6 +2,7 @@
 #include "planning/arm_types.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace evb::planning {
 
@@ -39,6 +40,22 @@ ArmConfig JointTrajectory::positionAt(double t_s) const {
   const double s2 = s * s, s3 = s2 * s;
   return (2 * s3 - 3 * s2 + 1) * positions[i] + (s3 - 2 * s2 + s) * h * velocities[i] +
          (-2 * s3 + 3 * s2) * positions[i + 1] + (s3 - s2) * h * velocities[i + 1];
+}
+
+double boundingRadius(const sim::Shape& shape) {
+  switch (shape.kind) {
+    case sim::Shape::Kind::kBox:
+      return shape.half_extents_m.norm();
+    case sim::Shape::Kind::kCylinder:
+      return std::hypot(shape.radius_m, 0.5 * shape.length_m);
+    case sim::Shape::Kind::kMesh: {
+      double r = 0.0;
+      if (shape.mesh)
+        for (const auto& v : shape.mesh->vertices) r = std::max(r, v.cast<double>().norm());
+      return r;
+    }
+  }
+  return 0.0;
 }
 
 }  // namespace evb::planning

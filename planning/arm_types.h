@@ -63,4 +63,8 @@ inline double angleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+/// Radius of the smallest origin-centred sphere holding a shape, in the shape's own frame
+/// (X_BS not applied): for motion-resolution and broad-phase bounds.
+double boundingRadius(const sim::Shape& shape);
+
 }  // namespace evb::planning

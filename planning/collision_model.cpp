@@ -92,22 +92,6 @@ GeometryPtr RobotObject::makeGeometryFor(const sim::Shape& shape, double inflate
   return makeGeometry(shape, inflate_m);
 }
 
-double shapeRadius(const sim::Shape& shape) {
-  switch (shape.kind) {
-    case sim::Shape::Kind::kBox:
-      return shape.half_extents_m.norm();
-    case sim::Shape::Kind::kCylinder:
-      return std::hypot(shape.radius_m, 0.5 * shape.length_m);
-    case sim::Shape::Kind::kMesh: {
-      double r = 0.0;
-      if (shape.mesh)
-        for (const auto& v : shape.mesh->vertices) r = std::max(r, v.cast<double>().norm());
-      return r;
-    }
-  }
-  return 0.0;
-}
-
 }  // namespace
 
 struct CollisionModel::Impl {
@@ -335,7 +319,7 @@ void CollisionModel::attachPart(const std::vector<sim::Shape>& shapes_O,
     hs.plain = std::make_unique<RobotObject>(shape, 0.0);
     hs.inflated = std::make_unique<RobotObject>(shape, impl_->options.margin_m);
     impl_->held_radius =
-        std::max(impl_->held_radius, hs.X_LS.translation().norm() + shapeRadius(shape));
+        std::max(impl_->held_radius, hs.X_LS.translation().norm() + boundingRadius(shape));
     impl_->held.push_back(std::move(hs));
   }
   // The part touches the gripper; it may hit every link more than one joint from the tool.

@@ -30,22 +30,6 @@ Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
   return X;
 }
 
-double boundingRadius(const sim::Shape& shape) {
-  switch (shape.kind) {
-    case sim::Shape::Kind::kBox:
-      return shape.half_extents_m.norm();
-    case sim::Shape::Kind::kCylinder:
-      return std::hypot(shape.radius_m, 0.5 * shape.length_m);
-    case sim::Shape::Kind::kMesh: {
-      double r = 0.0;
-      if (shape.mesh)
-        for (const auto& v : shape.mesh->vertices) r = std::max(r, v.cast<double>().norm());
-      return r;
-    }
-  }
-  return 0.0;
-}
-
 }  // namespace
 
 Kinematics::Kinematics(const std::string& urdf_path, const std::string& limits_json_path) {
