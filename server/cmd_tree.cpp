@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "bt/factory.h"
+#include "bt/skills/skills.h"
 #include "bt/tree.h"
 #include "bt/xml.h"
-#include "bt/skills/skills.h"
 #include "server/commands.h"
 
 namespace evb::server {

@@ -1,10 +1,10 @@
 // evbsort: the command line (CLI11). Subcommands are registered from their cmd_<name>.cpp files.
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
-
-#include <spdlog/spdlog.h>
 
 #include "server/commands.h"
 

@@ -62,8 +62,8 @@ std::string toJson(const MissionReport& report, int indent) {
     t["operator_rejections"] = trial.operator_rejections;
     t["classes"] = nlohmann::ordered_json::object();
     for (const auto& [name, result] : trial.classes) {
-      t["classes"][name] = {{"placed", result.placed}, {"total", result.total},
-                            {"time_s", result.time_s}};
+      t["classes"][name] = {
+          {"placed", result.placed}, {"total", result.total}, {"time_s", result.time_s}};
       class_counts[name].first += result.placed;
       class_counts[name].second += result.total;
       class_times[name].push_back(result.time_s);

@@ -15,7 +15,7 @@ struct PartResult {
   std::string part_class;  // "battery_module"
   std::string outcome;     // placed | wrong_bin | dropped | not_grasped | not_detected | ...
   int attempts = 0;
-  double time_s = 0.0;     // sim time from its detection request to its release (0 if never)
+  double time_s = 0.0;  // sim time from its detection request to its release (0 if never)
 };
 
 /// The parts of one class in one trial.

@@ -20,12 +20,12 @@ enum class OperatorMode { kWeb, kAuto };
 
 /// What a user chooses when creating a run (REST `POST /api/runs` or `evbsort run`).
 struct RunConfig {
-  std::string scenario = "mini";      // case_a | case_b | mini | a path to a scenario JSON
+  std::string scenario = "mini";  // case_a | case_b | mini | a path to a scenario JSON
   std::uint64_t seed = 1;
   OperatorMode operator_mode = OperatorMode::kAuto;
-  double realtime_factor = 0.0;       // 0 = as fast as possible; 1 = real time (GUI runs)
+  double realtime_factor = 0.0;             // 0 = as fast as possible; 1 = real time (GUI runs)
   double operator_fault_probability = 0.0;  // auto operator answers wrongly with this probability
-  std::string source_root;            // repository root (assets/)
+  std::string source_root;                  // repository root (assets/)
 };
 
 enum class RunStatus { kCreated, kRunning, kPaused, kFinished, kStopped, kFailed };
@@ -40,22 +40,22 @@ struct ImagePoint {
 /// A request for the operator to click the init points of a part class on a camera frame.
 struct OperatorRequest {
   std::uint64_t request_id = 0;
-  std::uint64_t frame_number = 0;       // the camera frame the clicks refer to
-  std::string part_class;               // "battery_module", ...
-  std::vector<std::string> point_labels;  // in the order they must be clicked
-  std::string class_picture_png;        // PNG bytes of the class picture with points marked
+  std::uint64_t frame_number = 0;             // the camera frame the clicks refer to
+  std::string part_class;                     // "battery_module", ...
+  std::vector<std::string> point_labels;      // in the order they must be clicked
+  std::string class_picture_png;              // PNG bytes of the class picture with points marked
   std::optional<std::string> last_rejection;  // why the previous answer was rejected
 };
 
 /// The tracker's answer to a set of clicks, shown to the operator for acceptance.
 struct TrackingOutcome {
-  bool accepted = false;                // passed the quality gate
-  std::string rejection_reason;         // when not accepted
+  bool accepted = false;         // passed the quality gate
+  std::string rejection_reason;  // when not accepted
   Eigen::Isometry3d X_CO = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();
   double projection_error_px = 0.0;
   double valid_edge_share = 0.0;
-  std::string overlay_png;              // the frame with the model edges drawn at the pose
+  std::string overlay_png;  // the frame with the model edges drawn at the pose
 };
 
 /// A camera frame as published for the operator page.
@@ -93,11 +93,11 @@ struct RunSnapshot {
   sim::Pose2 base_truth;
   std::vector<sim::Pose2> global_path;
   std::vector<std::pair<sim::Pose2, double>> elastic_band;  // bubble centre and radius
-  std::vector<Eigen::Vector2d> laser_points_W;             // both scans, in the map frame
+  std::vector<Eigen::Vector2d> laser_points_W;              // both scans, in the map frame
   struct Obstacle {
     std::string name;
     sim::Pose2 pose;
-    std::string shape;  // "box" | "cylinder"
+    std::string shape;                  // "box" | "cylinder"
     double size_x_m = 0, size_y_m = 0;  // box extents or 2 * radius
   };
   std::vector<Obstacle> obstacles;
@@ -117,8 +117,8 @@ struct RunSnapshot {
 struct RunEvent {
   std::uint64_t sequence = 0;
   double sim_time_s = 0.0;
-  std::string type;   // "status" (node status change) | "operator" | "log" | "run"
-  std::string json;   // the event's payload as a JSON object
+  std::string type;  // "status" (node status change) | "operator" | "log" | "run"
+  std::string json;  // the event's payload as a JSON object
 };
 
 /// Errors of run commands that do not fit the run's state (the server answers 409).

@@ -19,10 +19,10 @@
 #include "planning/collision_model.h"
 #include "planning/grasp_planner.h"
 #include "planning/kinematics.h"
-#include "planning/part_geometry.h"
-#include "planning/place_planner.h"
 #include "planning/navigator.h"
 #include "planning/occupancy_map.h"
+#include "planning/part_geometry.h"
+#include "planning/place_planner.h"
 #include "planning/trajectory_timing.h"
 #include "sim/image_io.h"
 #include "sim/occupancy_map_builder.h"
@@ -107,7 +107,8 @@ struct SimRobot::Impl {
                                                                 const sim::Scenario& scenario) {
     sim::OccupancyMapOptions map_options;
     map_options.reachable_from = Eigen::Vector2d(scenario.start_pose.x, scenario.start_pose.y);
-    const sim::OccupancyGrid grid = sim::OccupancyMapBuilder(map_options).build(world.sceneGeometry());
+    const sim::OccupancyGrid grid =
+        sim::OccupancyMapBuilder(map_options).build(world.sceneGeometry());
     return std::make_shared<const planning::OccupancyMap>(grid);
   }
 
@@ -133,8 +134,10 @@ struct SimRobot::Impl {
     if (navigating && now() - nav_started_s > options.navigation_timeout_s) {
       const sim::Pose2 here = navigator.estimate();
       const sim::Pose2 goal = navigator.goal();
-      logger()->warn("t={:.1f}s: navigation timed out at ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, "
-                     "{:.3f}, {:.3f})", now(), here.x, here.y, here.yaw, goal.x, goal.y, goal.yaw);
+      logger()->warn(
+          "t={:.1f}s: navigation timed out at ({:.3f}, {:.3f}, {:.3f}), goal ({:.3f}, "
+          "{:.3f}, {:.3f})",
+          now(), here.x, here.y, here.yaw, goal.x, goal.y, goal.yaw);
       navigator.cancel();
       navigating = false;
       nav_progress = Progress::failed("navigation_timeout");
@@ -274,8 +277,8 @@ struct SimRobot::Impl {
     request_open_time_s = now();
     auto_answer_time_s = options.auto_operator ? now() + options.operator_reaction_time_s
                                                : std::numeric_limits<double>::infinity();
-    logger()->debug("t={:.1f}s: operator request {} for {} on frame {}", now(),
-                    request.request_id, sim::toString(part_class), request.frame_number);
+    logger()->debug("t={:.1f}s: operator request {} for {} on frame {}", now(), request.request_id,
+                    sim::toString(part_class), request.frame_number);
   }
 
   // The parts of the class a person at the screen could click: on the tray, not given up,
@@ -353,8 +356,8 @@ struct SimRobot::Impl {
     if (candidates.empty()) {
       // The operator sees no part of the class from here: this view point is done for it.
       exhausted_view_points.insert({nearestViewPoint(), part_class});
-      finishDetection(Progress::failed("not_detected: no " + std::string(sim::toString(part_class)) +
-                                       " in view"));
+      finishDetection(Progress::failed("not_detected: no " +
+                                       std::string(sim::toString(part_class)) + " in view"));
       return;
     }
     // A person picks the part nearest to the robot (the shortest trip).
@@ -396,7 +399,8 @@ struct SimRobot::Impl {
     outcome.projection_error = result.projection_error_deg;
     outcome.valid_edge_share = result.valid_edge_share;
     if (with_overlay) {
-      outcome.overlay_png = tracker.overlayPng(request_frame, request.part_class, result.X_CO, points);
+      outcome.overlay_png =
+          tracker.overlayPng(request_frame, request.part_class, result.X_CO, points);
     }
     ++operator_answers;
     if (outcome.accepted) {
@@ -645,7 +649,8 @@ struct SimRobot::Impl {
     queueVacuum(false);
     queueWait(0.8);
     queueCall([this, part_id]() -> std::optional<std::string> {
-      if (world.isHolding()) return std::string("place: release_failed (the part stayed on the cup)");
+      if (world.isHolding())
+        return std::string("place: release_failed (the part stayed on the cup)");
       collision.detachPart();
       part_logs[part_id].release_time_s = now();
       const Progress back =

@@ -1,7 +1,8 @@
-// SimRobot: the Robot facade over the simulated KMR iiwa. It reads the robot's own sensors (odometry,
-// lasers, camera, joint encoders, vacuum sensor) from the World, localises and navigates with
-// planning::Navigator, plans the arm with OMPL/FCL, tracks parts with the ViSP tracker, and routes
-// the tracker's initialisation to an operator (a person through the server, or the simulated one).
+// SimRobot: the Robot facade over the simulated KMR iiwa. It reads the robot's own sensors
+// (odometry, lasers, camera, joint encoders, vacuum sensor) from the World, localises and navigates
+// with planning::Navigator, plans the arm with OMPL/FCL, tracks parts with the ViSP tracker, and
+// routes the tracker's initialisation to an operator (a person through the server, or the simulated
+// one).
 #pragma once
 
 #include <cstdint>
@@ -27,12 +28,12 @@ namespace evb::skills {
 struct SimRobotOptions {
   std::string source_root;  // repository root (assets/)
   std::uint64_t seed = 1;
-  bool auto_operator = true;               // the simulated operator answers every request
+  bool auto_operator = true;                // the simulated operator answers every request
   double operator_fault_probability = 0.0;  // it answers wrongly with this probability
   double operator_pixel_sigma_px = 2.0;
-  double operator_reaction_time_s = 8.0;    // charged to the run (sim time) per answer
-  int max_operator_answers = 5;  // answers per detection before DetectObject fails
-  double laser_period_s = 0.08;  // 12.5 Hz
+  double operator_reaction_time_s = 8.0;  // charged to the run (sim time) per answer
+  int max_operator_answers = 5;           // answers per detection before DetectObject fails
+  double laser_period_s = 0.08;           // 12.5 Hz
   double arm_plan_time_limit_s = 1.0;
   double navigation_timeout_s = 120.0;  // a drive still going after this long fails
 };

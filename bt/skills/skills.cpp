@@ -3,10 +3,11 @@
 // of a failure to the blackboard.
 #include "bt/skills/skills.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <spdlog/spdlog.h>
 
 #include "bt/error.h"
 #include "bt/node.h"
@@ -99,8 +100,9 @@ class NavigateTo : public SkillAction {
  public:
   using SkillAction::SkillAction;
   static PortsList providedPorts() {
-    return {bt::InputPort("goal", "a base pose \"x;y;yaw\" or a goal id (view point, "
-                                  "candidate pose, bin id)")};
+    return {bt::InputPort("goal",
+                          "a base pose \"x;y;yaw\" or a goal id (view point, "
+                          "candidate pose, bin id)")};
   }
 
  protected:
@@ -208,11 +210,11 @@ class DetectObject : public SkillAction {
  public:
   using SkillAction::SkillAction;
   static PortsList providedPorts() {
-    return {bt::InputPort<std::string>("object_id", "the part class to detect"),
-            bt::InputPort<bool>("refine", false,
-                                "re-track target_pose from here without the operator"),
-            bt::BidirectionalPort<Detection>("target_pose", "the detected part"),
-            bt::OutputPort<std::string>("part", "the bookkeeping id of the detected part")};
+    return {
+        bt::InputPort<std::string>("object_id", "the part class to detect"),
+        bt::InputPort<bool>("refine", false, "re-track target_pose from here without the operator"),
+        bt::BidirectionalPort<Detection>("target_pose", "the detected part"),
+        bt::OutputPort<std::string>("part", "the bookkeeping id of the detected part")};
   }
 
  protected:

@@ -18,8 +18,8 @@ MissionReport twoTrials() {
     trial.sim_time_s = 600.0 + 120.0 * i;
     trial.classes["cover_plate_a"] = {5, 5, 100.0 + 20.0 * i};
     trial.classes["battery_module"] = {8 - i, 8, 300.0};
-    trial.parts.push_back({"battery_module_1", "battery_module", i == 0 ? "placed" : "dropped",
-                           i + 1, 30.0});
+    trial.parts.push_back(
+        {"battery_module_1", "battery_module", i == 0 ? "placed" : "dropped", i + 1, 30.0});
     report.trials.push_back(trial);
   }
   return report;
