@@ -75,9 +75,7 @@ struct Run::Impl : bt::StatusObserver {
 
     const sim::Scenario& scenario = world->scenario();
     skills::registerSkills(factory, robot.get());
-    // The scenario's tree and the class subtree beside it.
-    const std::string tree_dir = scenario.tree_file.substr(0, scenario.tree_file.rfind('/'));
-    factory.registerBehaviorTreeFromFile(tree_dir + "/collect_class.xml");
+    // The scenario's tree (it includes the subtrees it uses, as BehaviorTree.CPP files do).
     const std::string main_id = factory.registerBehaviorTreeFromFile(scenario.tree_file);
     bt::Blackboard::Ptr blackboard = bt::Blackboard::create();
     blackboard->set("n_view_points", bt::Any(static_cast<int>(scenario.view_points.size())));

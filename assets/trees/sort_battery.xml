@@ -1,9 +1,10 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- The whole mission: a top Sequence of the four class subtrees in the scenario's collection order
-     (the paper's priority of collection). The
-     run loads collect_class.xml beside it and fills the root blackboard from the scenario: n_<class>
+     (the paper's priority of collection). It
+     includes collect_class.xml; the run fills the root blackboard from the scenario: n_<class>
      (parts of the class) and attempts_<class>. Edit the order here, no recompiling. -->
 <root BTCPP_format="4" main_tree_to_execute="SortBattery">
+  <include path="collect_class.xml"/>
   <BehaviorTree ID="SortBattery">
     <Sequence>
       <SubTree ID="CollectClass" name="collect_cover_plate_a" object_id="cover_plate_a"
