@@ -2,6 +2,7 @@
 #include "sim/scenario.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <functional>
@@ -85,7 +86,9 @@ std::string loadEdited(const std::function<void(nlohmann::json&)>& edit) {
   nlohmann::json doc;
   std::ifstream(src) >> doc;
   edit(doc);
-  std::string path = ::testing::TempDir() + "edited_scenario.json";
+  // One file per test process: ctest runs the discovered tests in parallel processes.
+  std::string path = ::testing::TempDir() + "edited_scenario_" + std::to_string(::getpid()) +
+                     ".json";
   std::ofstream(path) << doc.dump(1);
   try {
     loadScenario(path, testing::sourceRoot() + "/assets");
