@@ -94,7 +94,6 @@ struct Run::Impl : bt::StatusObserver {
     tree_snapshot = std::make_unique<bt::SnapshotObserver>(tree);
     tree.addObserver(tree_snapshot.get());
     tree.addObserver(this);
-    for (const sim::PartSpec& part : scenario.parts) ++parts_total_by_class[part.part_class];
     publish(RunStatus::kCreated);
   }
 
@@ -135,22 +134,9 @@ struct Run::Impl : bt::StatusObserver {
   }
 
   // ---------------------------------------------------------------------- the thread
-  void post(std::function<void()> command) {
-    {
-      std::lock_guard lock(commands_mutex);
-      commands.push_back(std::move(command));
-    }
-    commands_cv.notify_all();
-  }
-
   template <typename F>
   auto call(F function) -> decltype(function()) {
     using R = decltype(function());
-    if (!thread_alive.load()) {
-      // The run thread is not there (not started or ended): execute here, it owns nothing now.
-      std::lock_guard lock(world_mutex);
-      return function();
-    }
     auto task = std::make_shared<std::packaged_task<R()>>(std::move(function));
     std::future<R> result = task->get_future();
     bool queued = false;
@@ -164,7 +150,8 @@ struct Run::Impl : bt::StatusObserver {
     if (queued) {
       commands_cv.notify_all();
     } else {
-      // The loop ended after the check above: run here once the thread has let go of the world.
+      // No run thread (not started, or its loop has ended): run here once nothing else holds
+      // the world.
       std::lock_guard lock(world_mutex);
       (*task)();
     }
@@ -217,7 +204,6 @@ struct Run::Impl : bt::StatusObserver {
           const bt::NodeStatus root = tree.tickExactlyOnce();
           if (bt::isCompleted(root)) {
             status = RunStatus::kFinished;
-            root_status = root;
             break;
           }
         }
@@ -454,10 +440,8 @@ struct Run::Impl : bt::StatusObserver {
   bt::Factory factory;
   bt::Tree tree;
   std::unique_ptr<bt::SnapshotObserver> tree_snapshot;
-  bt::NodeStatus root_status = bt::NodeStatus::kIdle;
   std::map<std::string, double> class_started_s;
   std::map<std::string, double> class_time_s;
-  std::map<sim::PartClass, int> parts_total_by_class;
   std::map<std::string, std::string> pictures;
 
   std::mutex world_mutex;  // held by the run thread while it lives

@@ -216,26 +216,31 @@ struct SimRobot::Impl {
     }
   }
 
-  Progress planAndQueue(const planning::ArmConfig& goal, const std::string& what,
-                        std::optional<planning::OrientationConstraint> orientation = {}) {
-    collision.setScene(world.sceneGeometry());
-    collision.setBasePose(navigator.estimate());
+  // "what: reason (details)" for an arm planner's failure.
+  static std::string armFailure(const std::string& what, planning::ArmFailure failure,
+                                const std::string& message) {
+    return what + ": " + std::string(planning::toString(failure)) +
+           (message.empty() ? "" : " (" + message + ")");
+  }
+
+  Progress planAndQueue(const planning::ArmConfig& goal, const std::string& what) {
+    prepareCollisionModel(navigator.estimate());
     planning::ArmPlanRequest request;
     request.start = armConfig();
     request.goal = goal;
     request.time_limit_s = options.arm_plan_time_limit_s;
     request.seed = nextPlanSeed();
-    request.orientation = orientation;
     const planning::ArmPlanResult result = planner.plan(request);
-    if (!result.ok()) {
-      return Progress::failed(what + ": " + std::string(planning::toString(result.failure)) +
-                              (result.message.empty() ? "" : " (" + result.message + ")"));
-    }
+    if (!result.ok()) return Progress::failed(armFailure(what, result.failure, result.message));
+    queueTrajectory(planning::toSimTrajectory(timing.time(result.path)));
+    return Progress::running();
+  }
+
+  void queueTrajectory(sim::JointTrajectory trajectory) {
     ArmStep step;
     step.kind = ArmStep::Kind::kTrajectory;
-    step.trajectory = planning::toSimTrajectory(timing.time(result.path));
+    step.trajectory = std::move(trajectory);
     arm_steps.push_back(std::move(step));
-    return Progress::running();
   }
 
   void beginArmActivity(const std::string& name) {
@@ -525,10 +530,7 @@ struct SimRobot::Impl {
   }
 
   void queueSegment(const planning::ArmSegment& segment) {
-    ArmStep step;
-    step.kind = ArmStep::Kind::kTrajectory;
-    step.trajectory = planning::toSimTrajectory(segment.trajectory);
-    arm_steps.push_back(std::move(step));
+    queueTrajectory(planning::toSimTrajectory(segment.trajectory));
   }
 
   void queueVacuum(bool on) {
@@ -568,8 +570,7 @@ struct SimRobot::Impl {
     request.q_start = armConfig();
     const planning::GraspPlan plan = grasp_planner.plan(request);
     if (!plan.ok()) {
-      arm_progress = Progress::failed("grasp: " + std::string(planning::toString(plan.failure)) +
-                                      (plan.message.empty() ? "" : " (" + plan.message + ")"));
+      arm_progress = Progress::failed(armFailure("grasp", plan.failure, plan.message));
       return;
     }
     std::vector<planning::ArmSegment> after_suction;
@@ -635,8 +636,7 @@ struct SimRobot::Impl {
     const planning::PlacePlan plan = place_planner.plan(request);
     collision.attachPart(request.part.shapes_O, carrying_X_EO, request.part_body_id);
     if (!plan.ok()) {
-      arm_progress = Progress::failed("place: " + std::string(planning::toString(plan.failure)) +
-                                      (plan.message.empty() ? "" : " (" + plan.message + ")"));
+      arm_progress = Progress::failed(armFailure("place", plan.failure, plan.message));
       return;
     }
     for (const planning::ArmSegment& segment : plan.segments) queueSegment(segment);
