@@ -87,8 +87,8 @@ std::string loadEdited(const std::function<void(nlohmann::json&)>& edit) {
   std::ifstream(src) >> doc;
   edit(doc);
   // One file per test process: ctest runs the discovered tests in parallel processes.
-  std::string path = ::testing::TempDir() + "edited_scenario_" + std::to_string(::getpid()) +
-                     ".json";
+  std::string path =
+      ::testing::TempDir() + "edited_scenario_" + std::to_string(::getpid()) + ".json";
   std::ofstream(path) << doc.dump(1);
   try {
     loadScenario(path, testing::sourceRoot() + "/assets");
