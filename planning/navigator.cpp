@@ -58,6 +58,8 @@ void Navigator::start(const sim::Pose2& goal) {
   progress_time_s_ = last_time_s_;
   lost_since_s_ = -1.0;
   first_plan_ = true;
+  failure_detail_.clear();
+  last_plan_reason_.clear();
   stats_ = {};
 }
 
@@ -76,8 +78,12 @@ NavUpdate Navigator::finish(NavStatus status, const std::string& reason, double 
   out.reason = reason;
   out.cmd_vel = tracker_.stop(dt);
   if (status == NavStatus::kFailed) {
-    logger()->info("navigation to ({:.2f}, {:.2f}, {:.2f}) failed: {}", goal_.x, goal_.y, goal_.yaw,
-                   reason);
+    const sim::Pose2 est = amcl_.estimate();
+    logger()->info(
+        "navigation to ({:.2f}, {:.2f}, {:.2f}) failed at ({:.2f}, {:.2f}, {:.2f}): {} ({}; last "
+        "plan: {})",
+        goal_.x, goal_.y, goal_.yaw, est.x, est.y, est.yaw, reason, failure_detail_,
+        last_plan_reason_.empty() ? "ok" : last_plan_reason_);
   }
   return out;
 }
@@ -106,6 +112,7 @@ bool Navigator::plan(double time_s) {
   if (!first_plan_) ++stats_.replans;
   first_plan_ = false;
   last_replan_s_ = time_s;
+  last_plan_reason_ = r.reason;
   if (!r.ok) {
     reason_ = r.reason;
     return false;
@@ -151,13 +158,17 @@ BaseTwist Navigator::safeCommand(const BaseTwist& cmd, const sim::Pose2& est, do
   if (!unsafe(cmd)) return cmd;
   ++stats_.safety_stops;
   tracker_.reset(prev);
-  for (double k : {0.5, 0.25}) {
-    const BaseTwist c{cmd.vx * k, cmd.vy * k, cmd.wz};
+  // Slower first; then translating without turning (in a tight spot the turn is often what
+  // collides, and moving along the band opens room for it); then turning in place; else stop.
+  const BaseTwist fallbacks[] = {{cmd.vx * 0.5, cmd.vy * 0.5, cmd.wz},
+                                 {cmd.vx * 0.25, cmd.vy * 0.25, cmd.wz},
+                                 {cmd.vx, cmd.vy, 0.0},
+                                 {cmd.vx * 0.5, cmd.vy * 0.5, 0.0},
+                                 {0.0, 0.0, cmd.wz}};
+  for (const BaseTwist& c : fallbacks) {
     if (!unsafe(c)) return tracker_.applyLimits(c, dt);
   }
-  // Stop (within the deceleration limit), turning in place only if that is safe.
-  const bool turn_ok = !unsafe(BaseTwist{0.0, 0.0, cmd.wz});
-  return tracker_.applyLimits({0.0, 0.0, turn_ok ? cmd.wz : 0.0}, dt);
+  return tracker_.applyLimits({}, dt);
 }
 
 NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::LaserScan> scans,
@@ -233,6 +244,7 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
   if (phase_ == Phase::kBlocked) {
     stats_.time_blocked_s += dt;
     if (time_s - blocked_since_s_ >= config_.blocked_timeout_s) {
+      failure_detail_ = "no path past the obstacles the lasers see";
       return finish(NavStatus::kFailed, "blocked", dt);
     }
     if (time_s - last_replan_s_ >= config_.replan_interval_s && plan(time_s)) {
@@ -270,6 +282,23 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
     progress_ref_m_ = remaining;
     progress_time_s_ = time_s;
   } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5) {
+    failure_detail_ = "no progress along the band";
+    if (logger()->should_log(spdlog::level::debug)) {
+      int marks = 0;
+      std::string where;
+      for (int iy = 0; iy < costmap_.height(); ++iy) {
+        for (int ix = 0; ix < costmap_.width(); ++ix) {
+          const Eigen::Vector2d c = costmap_.cellCenter(ix, iy);
+          if (costmap_.obstacleMarked(ix, iy) && std::hypot(c.x() - est.x, c.y() - est.y) < 1.5) {
+            if (++marks <= 20) where += fmt::format(" ({:.2f},{:.2f})", c.x(), c.y());
+          }
+        }
+      }
+      logger()->debug("stuck: clearance {:.3f} m, safety stops {}, band breaks {}, plans {}, "
+                      "{} laser marks within 1.5 m:{}; band {} bubbles, length {:.2f}",
+                      costmap_.footprintClearance(est), stats_.safety_stops, stats_.band_breaks,
+                      stats_.global_plans, marks, where, band_.bubbles().size(), band_.length());
+    }
     return finish(NavStatus::kFailed, "blocked", dt);
   }
   const double clearance = costmap_.footprintClearance(est);

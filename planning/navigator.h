@@ -122,6 +122,8 @@ class Navigator {
   double lost_since_s_ = -1.0;
   double unsafe_since_s_ = -1.0;
   bool first_plan_ = true;
+  std::string failure_detail_;    // which watchdog failed the goal, for the log
+  std::string last_plan_reason_;  // A*'s reason on the latest plan ("" when it found a path)
   NavStats stats_;
 };
 

@@ -761,6 +761,12 @@ void SimRobot::startNavigation(const sim::Pose2& goal) {
   impl_->nav_progress = Progress::running();
 }
 
+void SimRobot::teleportBase(const sim::Pose2& pose) {
+  cancelNavigation();
+  impl_->world.setBasePose(pose);
+  impl_->navigator.initializePose(pose, 0.01, 0.005);
+}
+
 Progress SimRobot::navigationProgress() { return impl_->nav_progress; }
 
 void SimRobot::cancelNavigation() {

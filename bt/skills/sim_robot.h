@@ -131,6 +131,10 @@ class SimRobot final : public Robot {
   /// Lets the simulated operator answer the pending request now.
   void answerOperatorAutomatically();
 
+  /// Puts the base at `pose` at once and re-localises there (for tests and setup, as
+  /// World::setBasePose).
+  void teleportBase(const sim::Pose2& pose);
+
   // Observability (read on the run thread to build snapshots).
   const sim::RgbdFrame* lastCameraFrame() const;
   const std::vector<sim::LaserScan>& lastScans() const;

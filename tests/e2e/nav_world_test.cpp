@@ -1,0 +1,106 @@
+// Navigation in the real case-A world (Simbody base, Embree lasers, AMCL on the survey map): the
+// robot drives the routes the mission drives, between the view points, the candidate poses by the
+// table and the place poses by the bins, and must reach every goal.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bt/skills/sim_robot.h"
+#include "planning/navigator.h"
+#include "sim/sensors.h"
+#include "sim/world.h"
+
+namespace evb::skills {
+namespace {
+
+struct Leg {
+  std::string goal;
+  double sim_time_s = 0.0;
+  bool reached = false;
+  std::string reason;
+};
+
+class WorldNavigation : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    world = sim::World::load("case_a", EVB_SOURCE_ROOT, 3);
+    sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
+    sensor_options.seed = 5;
+    sensors = std::make_unique<sim::Sensors>(sensor_options);
+    SimRobotOptions options;
+    options.source_root = EVB_SOURCE_ROOT;
+    options.seed = 3;
+    robot = std::make_unique<SimRobot>(*world, *sensors, options);
+  }
+
+  Leg drive(const std::string& goal_id, double limit_s = 90.0) {
+    Leg leg{goal_id, 0.0, false, {}};
+    const auto goal = robot->namedBasePose(goal_id);
+    if (!goal) {
+      leg.reason = "unknown goal";
+      return leg;
+    }
+    robot->startNavigation(*goal);
+    const double t0 = world->time();
+    while (world->time() - t0 < limit_s) {
+      world->step(0.01);
+      robot->update(0.01);
+      const Progress p = robot->navigationProgress();
+      if (p.state == Progress::State::kSucceeded) {
+        leg.reached = true;
+        break;
+      }
+      if (p.state == Progress::State::kFailed) {
+        leg.reason = p.reason;
+        break;
+      }
+    }
+    leg.sim_time_s = world->time() - t0;
+    if (!leg.reached && leg.reason.empty()) leg.reason = "still driving";
+    if (leg.reached) {
+      const sim::Pose2 truth = world->trueBasePose();
+      const double err = std::hypot(truth.x - goal->x, truth.y - goal->y);
+      EXPECT_LT(err, 0.10) << goal_id << ": the true pose is " << err << " m from the goal";
+    }
+    return leg;
+  }
+
+  void driveRoute(const std::vector<std::string>& route) {
+    for (const std::string& goal : route) {
+      const sim::Pose2 from = world->trueBasePose();
+      const Leg leg = drive(goal);
+      ASSERT_TRUE(leg.reached) << "from (" << from.x << ", " << from.y << ", " << from.yaw
+                               << ") to " << goal << ": " << leg.reason << " after "
+                               << leg.sim_time_s << " s";
+      RecordProperty(goal, std::to_string(leg.sim_time_s));
+    }
+  }
+
+  std::unique_ptr<sim::World> world;
+  std::unique_ptr<sim::Sensors> sensors;
+  std::unique_ptr<SimRobot> robot;
+};
+
+TEST_F(WorldNavigation, BottomSideAndItsBins) {
+  driveRoute({"bottom_view_1", "place_cover_plate_a", "bottom_view_2", "place_cover_plate_a",
+              "bottom_1", "place_battery_module", "bottom_view_4", "place_battery_module",
+              "bottom_9", "place_cover_plate_a", "bottom_view_3"});
+}
+
+TEST_F(WorldNavigation, TopSideAndItsBinsAndAcross) {
+  driveRoute({"top_view_1", "place_cover_plate_b", "top_view_4", "place_l_bracket", "top_1",
+              "place_l_bracket", "top_9", "place_cover_plate_b", "top_view_2",
+              "place_battery_module", "top_view_3", "place_cover_plate_a"});
+}
+
+// Where case A seed 1 once wedged the base: a front corner 2 cm from the cover plate A bin, the
+// goal's yaw a turn into the bin away.
+TEST_F(WorldNavigation, LeavesAPoseWedgedAgainstABin) {
+  robot->teleportBase({-0.69, -1.66, -2.09});
+  driveRoute({"bottom_view_1", "place_cover_plate_a", "bottom_view_1"});
+}
+
+}  // namespace
+}  // namespace evb::skills
