@@ -114,7 +114,8 @@ struct CollisionModel::Impl {
     double min_distance = std::numeric_limits<double>::infinity();
   };
 
-  Impl(const Kinematics& k, CollisionOptions o) : kin(k), options(o) {}
+  Impl(const Kinematics& k, CollisionOptions o)
+      : kin(k), options(o), cup_link(kin.links()[kin.toolLink()].parent) {}
 
   Kinematics kin;
   CollisionOptions options;
@@ -123,6 +124,7 @@ struct CollisionModel::Impl {
   std::vector<bool> robot_checks_world;         // per robot shape (false for the base)
   std::vector<RobotShape> held;                 // the held part's shapes (link = tool link)
   std::vector<int> held_checks_robot;           // robot shapes the held part may hit
+  int cup_link = -1;  // the link carrying the tool frame: the cup that touches the grasped part
   int held_body_id = -1;
   double held_radius = 0.0;
   std::vector<WorldShape> world;
@@ -251,9 +253,12 @@ struct CollisionModel::Impl {
     }
     if (!manager) return false;
     const std::vector<int> ignored = ignoredFor(check);
+    std::vector<int> ignored_by_cup = ignored;
+    ignored_by_cup.insert(ignored_by_cup.end(), check.cup_contact_body_ids.begin(),
+                          check.cup_contact_body_ids.end());
     const auto query = [&](const RobotShape& rs, const std::string& name) {
       CallbackData data;
-      data.ignored = &ignored;
+      data.ignored = rs.link == cup_link ? &ignored_by_cup : &ignored;
       manager->collide(check.use_margin ? rs.inflated.get() : rs.plain.get(), &data,
                        &Impl::collideCallback);
       if (data.collided && contact) *contact = {name, data.hit ? data.hit->name : "world"};

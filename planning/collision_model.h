@@ -25,7 +25,10 @@ struct CheckOptions {
   bool use_margin = true;
   bool check_self = true;
   bool check_held_part = true;        // the held part against the world and the arm
-  std::vector<int> ignored_body_ids;  // scene bodies to ignore (the part being grasped)
+  std::vector<int> ignored_body_ids;  // scene bodies to ignore entirely
+  // Bodies only the cup may touch (the part being grasped): ignored for the shapes of the link
+  // that carries the tool frame, still checked for every other link (camera, housing, wrist).
+  std::vector<int> cup_contact_body_ids;
 };
 
 /// The first colliding pair a query found, by body/link names.

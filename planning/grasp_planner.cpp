@@ -116,7 +116,7 @@ bool GraspPlanner::solveApproach(const Eigen::Isometry3d& X_WO, const Eigen::Vec
   const Eigen::Isometry3d X_BE = model_.X_WB().inverse() * cupPoseAt(X_WO, p_W);
   CheckOptions contact;
   contact.use_margin = false;
-  contact.ignored_body_ids = {part_body_id};
+  contact.cup_contact_body_ids = {part_body_id};
   IkOptions ik;
   ik.free_axis_rotation = true;  // a round cup: any rotation about its axis grasps the same
   ik.seed = options_.seed;
@@ -138,12 +138,30 @@ bool GraspPlanner::solveApproach(const Eigen::Isometry3d& X_WO, const Eigen::Vec
   line.contact_check = contact;
   line.contact_at_start = true;
   line.contact_zone_m = options_.contact_zone_m;
+  // The margin is kept to everything but the part itself: the gripper runs down its own axis
+  // beside the part's other faces (the L bracket's leg stands 28 mm from the cup axis, closer
+  // than stem radius plus margin), so the part is only checked for real contact, below.
+  line.check.ignored_body_ids = {part_body_id};
   const ArmPlanResult back = planner_.planCartesian(line);
   if (!back.ok()) {
     reason =
         back.failure == ArmFailure::kNoIk ? ArmFailure::kNoIk : ArmFailure::kCartesianPathBlocked;
     message = "approach: " + back.message;
     return false;
+  }
+  CheckOptions touch;
+  touch.use_margin = false;
+  const Eigen::Vector3d p_contact = out.X_BE_grasp.translation();
+  const double step_m = std::max(model_.options().margin_m, 1e-3);
+  for (std::size_t i = 1; i < back.path.size(); ++i) {
+    if ((kin.toolPose(back.path[i - 1]).translation() - p_contact).norm() <
+        options_.contact_zone_m)
+      continue;
+    if (!planner_.isSegmentValid(back.path[i - 1], back.path[i], touch, step_m)) {
+      reason = ArmFailure::kCartesianPathBlocked;
+      message = "approach: the gripper touches the part above its face";
+      return false;
+    }
   }
   out.path.assign(back.path.rbegin(), back.path.rend());
   out.q_pregrasp = out.path.front();

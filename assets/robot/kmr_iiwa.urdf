@@ -69,15 +69,20 @@
   <link name="iiwa_flange"/>
   <joint name="iiwa_flange_joint" type="fixed"><parent link="iiwa_link_7"/><child link="iiwa_flange"/><origin xyz="0 0 0.045" rpy="0 0 0"/></joint>
   <link name="vg10_gripper">
-    <inertial><origin xyz="0 0 0.035"/><mass value="0.8"/><inertia ixx="0.0012" ixy="0" ixz="0" iyy="0.0012" iyz="0" izz="0.0015"/></inertial>
+    <inertial><origin xyz="0 0 0.02"/><mass value="0.7"/><inertia ixx="0.0010" ixy="0" ixz="0" iyy="0.0010" iyz="0" izz="0.0013"/></inertial>
     <visual><origin xyz="0 0 0.015"/><geometry><box size="0.10 0.10 0.03"/></geometry><material name="gripper_blue"/></visual>
     <collision><origin xyz="0 0 0.015"/><geometry><box size="0.10 0.10 0.03"/></geometry></collision>
+  </link>
+  <joint name="vg10_joint" type="fixed"><parent link="iiwa_flange"/><child link="vg10_gripper"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
+  <!-- The cup and its stem: the only link allowed to touch the part being grasped. -->
+  <link name="vg10_cup">
+    <inertial><origin xyz="0 0 0.06"/><mass value="0.1"/><inertia ixx="0.00004" ixy="0" ixz="0" iyy="0.00004" iyz="0" izz="0.00002"/></inertial>
     <visual><origin xyz="0 0 0.06"/><geometry><cylinder radius="0.02" length="0.06"/></geometry><material name="dark"/></visual>
     <collision><origin xyz="0 0 0.06"/><geometry><cylinder radius="0.02" length="0.06"/></geometry></collision>
   </link>
-  <joint name="vg10_joint" type="fixed"><parent link="iiwa_flange"/><child link="vg10_gripper"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
+  <joint name="vg10_cup_joint" type="fixed"><parent link="vg10_gripper"/><child link="vg10_cup"/><origin xyz="0 0 0" rpy="0 0 0"/></joint>
   <link name="suction_cup"/>
-  <joint name="suction_cup_joint" type="fixed"><parent link="vg10_gripper"/><child link="suction_cup"/><origin xyz="0 0 0.09" rpy="0 0 0"/></joint>
+  <joint name="suction_cup_joint" type="fixed"><parent link="vg10_cup"/><child link="suction_cup"/><origin xyz="0 0 0.09" rpy="0 0 0"/></joint>
   <link name="camera_link">
     <inertial><origin xyz="0 0 0"/><mass value="0.1"/><inertia ixx="0.0001" ixy="0" ixz="0" iyy="0.0001" iyz="0" izz="0.0001"/></inertial>
     <visual><origin xyz="0 0 0"/><geometry><box size="0.09 0.025 0.025"/></geometry><material name="dark"/></visual>

@@ -569,6 +569,19 @@ struct SimRobot::Impl {
     request.part_body_id = bodyIdOf(target.part_id);
     request.q_start = armConfig();
     const planning::GraspPlan plan = grasp_planner.plan(request);
+    if (logger()->should_log(spdlog::level::debug)) {
+      // The true pose is for the log only: the robot acts on the tracker's estimate.
+      const auto truth = world.partState(target.part_id);
+      const Eigen::Vector3d e = target.X_WO.translation();
+      const Eigen::Vector3d t =
+          truth ? Eigen::Vector3d(truth->X_WO.translation()) : Eigen::Vector3d::Zero();
+      const sim::Pose2 b = navigator.estimate(), bt = world.trueBasePose();
+      logger()->debug("t={:.1f}s: grasp {} at ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, "
+                      "{:.4f}); base ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, {:.4f}); "
+                      "plan {}",
+                      now(), target.part_id, e.x(), e.y(), e.z(), t.x(), t.y(), t.z(), b.x, b.y,
+                      b.yaw, bt.x, bt.y, bt.yaw, plan.ok() ? "ok" : plan.message);
+    }
     if (!plan.ok()) {
       arm_progress = Progress::failed(armFailure("grasp", plan.failure, plan.message));
       return;

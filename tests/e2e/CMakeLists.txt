@@ -3,7 +3,9 @@ evb_add_test_suite(evb_e2e_tests e2e
   SOURCES mini_run_test.cpp
   LIBS evb_mission)
 
-evb_add_test_suite(evb_nav_world_tests e2e
+# The real world (Simbody, Embree, the arm planners) without the tree: navigation routes, the
+# scenarios' reachability, grasps.
+evb_add_test_suite(evb_world_robot_tests e2e
   TIMEOUT 600
-  SOURCES nav_world_test.cpp
+  SOURCES nav_world_test.cpp scenario_reach_test.cpp grasp_world_test.cpp
   LIBS evb_skills evb_sim)
