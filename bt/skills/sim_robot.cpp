@@ -666,6 +666,11 @@ struct SimRobot::Impl {
         return std::string("place: release_failed (the part stayed on the cup)");
       collision.detachPart();
       part_logs[part_id].release_time_s = now();
+      if (const auto truth = world.partState(part_id)) {  // for the log only
+        const Eigen::Vector3d p = truth->X_WO.translation();
+        logger()->debug("t={:.1f}s: released {}, it is at ({:.3f}, {:.3f}, {:.3f}) (truth)", now(),
+                        part_id, p.x(), p.y(), p.z());
+      }
       const Progress back =
           planAndQueue(toArmConfig(scenario.look_at_table_rad), "place: back to the view pose");
       if (!back.isRunning()) {

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace evb::sim::detail {
 
@@ -24,23 +25,25 @@ bool insideShape(const ColliderShape& s, const Eigen::Vector3d& p_S,
     if (d.minCoeff() <= 0.0) return false;
     int axis;
     if (com_rule) {
-      // The face the other body's centre of mass lies beyond: a point that sank deeper than half a
-      // thin plate, tray floor or bin wall is still pushed back the way it came, not through.
-      double best = 0.0;
+      // A face the other body's centre of mass lies beyond: a point that sank deeper than half a
+      // thin plate, tray floor or bin wall is still pushed back the way it came, not through. Of
+      // those faces, the shallowest: the face the COM lies farthest beyond can be the far end of
+      // a long box (two L brackets crossing in a bin), and a push of that depth throws the part.
+      double best_depth = std::numeric_limits<double>::infinity();
       int best_axis = -1;
       for (int i = 0; i < 3; ++i) {
-        double out = std::abs(other_com_S[i]) - s.half[i];
-        if (out > best) {
-          best = out;
+        if (std::abs(other_com_S[i]) <= s.half[i]) continue;
+        const double side = other_com_S[i] >= 0.0 ? 1.0 : -1.0;
+        const double face_depth = s.half[i] - side * p_S[i];
+        if (face_depth > 0.0 && face_depth < best_depth) {
+          best_depth = face_depth;
           best_axis = i;
         }
       }
       if (best_axis >= 0) {
-        double side = other_com_S[best_axis] >= 0.0 ? 1.0 : -1.0;
-        depth = s.half[best_axis] - side * p_S[best_axis];
-        if (depth <= 0.0) return false;
+        depth = best_depth;
         n_S = Eigen::Vector3d::Zero();
-        n_S[best_axis] = side;
+        n_S[best_axis] = other_com_S[best_axis] >= 0.0 ? 1.0 : -1.0;
         return true;
       }
       if (s.thin_axis >= 0) {  // the intruder's centre is inside a thin plate: keep its side

@@ -94,6 +94,26 @@ TEST(World, StackedPartsInABinRestOnEachOther) {
   EXPECT_NEAR(z[2] - z[1], 0.003, 0.002);
 }
 
+// Seven L brackets released one after another over their bin, as case A's mission does, at
+// the spots and heights the place planner released them: they pile up, and every one stays in
+// the bin (the contact once took the far end of a crossing bracket for the face to push out of,
+// and threw one 1.5 m).
+TEST(World, SevenBracketsDroppedOnEachOtherAllStayInTheirBin) {
+  auto w = makeWorld("case_a");
+  const double xy[7][2] = {{1.595, 2.237}, {1.741, 2.149}, {1.410, 2.358}, {1.582, 2.240},
+                           {1.696, 2.173}, {1.471, 2.277}, {1.597, 2.228}};
+  for (int k = 0; k < 7; ++k) {
+    w->setPartPose("l_bracket_" + std::to_string(k + 1),
+                   poseAt(xy[k][0], xy[k][1], 0.6, 0.3 * k));
+    w->step(3.0);
+  }
+  w->step(10.0);
+  for (int k = 1; k <= 7; ++k) {
+    const std::string id = "l_bracket_" + std::to_string(k);
+    EXPECT_EQ(locationOf(*w, id), PartLocation::kInOwnBin) << id;
+  }
+}
+
 // Puts a part in the air so that its grasp face touches the cup, tilted about x by tilt_rad.
 Eigen::Isometry3d partUnderCup(const World& w, const std::string& id, double tilt_rad) {
   Eigen::Isometry3d X_WE = w.framePose("suction_cup");
