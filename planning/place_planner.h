@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <vector>
 
 #include "planning/grasp_planner.h"
 
@@ -17,7 +18,12 @@ struct PlaceRequest {
   Eigen::Isometry3d X_EO = Eigen::Isometry3d::Identity();
   int part_body_id = -1;
   ArmConfig q_start = ArmConfig::Zero();
-  double release_clearance_m = 0.08;  // part bottom above the bin rim at release
+  // Where to let go, tried in order until one has a collision-free pose and path: heights of
+  // the part's bottom above the bin rim (negative: inside the bin; lower means a softer landing)
+  // and spots of the part's centre in the bin frame (the centre when empty). Spreading the parts
+  // over the bin keeps them from landing on each other.
+  std::vector<double> release_clearances_m = {-0.30, -0.15, 0.08};
+  std::vector<Eigen::Vector2d> release_spots_m;
 };
 
 /// The motion to the release pose (vacuum off at its end) or why there is none.

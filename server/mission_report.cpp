@@ -76,7 +76,8 @@ std::string toJson(const MissionReport& report, int indent) {
                             {"class", part.part_class},
                             {"outcome", part.outcome},
                             {"attempts", part.attempts},
-                            {"time_s", part.time_s}});
+                            {"time_s", part.time_s},
+                            {"final_position_m", part.final_position_m}});
     }
     sim_times.push_back(trial.sim_time_s);
     root["trials"].push_back(std::move(t));

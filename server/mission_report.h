@@ -2,6 +2,7 @@
 // placed, success rate and collection time; the report JSON of DESIGN.md section 4.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -16,6 +17,7 @@ struct PartResult {
   std::string outcome;     // placed | wrong_bin | dropped | not_grasped | not_detected | ...
   int attempts = 0;
   double time_s = 0.0;  // sim time from its detection request to its release (0 if never)
+  std::array<double, 3> final_position_m{};  // where the part lies at the end (truth), W frame
 };
 
 /// The parts of one class in one trial.

@@ -414,6 +414,11 @@ struct Run::Impl : bt::StatusObserver {
           part.outcome = "elsewhere";
           break;
       }
+      for (const sim::PartState& state : parts) {
+        if (state.id != score.id) continue;
+        const Eigen::Vector3d p = state.X_WO.translation();
+        part.final_position_m = {p.x(), p.y(), p.z()};
+      }
       if (entry != nullptr) {
         part.attempts = entry->attempts;
         if (entry->release_time_s >= 0 && entry->first_request_time_s >= 0) {

@@ -42,6 +42,7 @@ constexpr double kGravity = 9.81;
 constexpr double kMaxContactOmega = 2000.0;
 constexpr double kContactZeta = 0.5;  // restitution ~0.2: parts do not bounce out of bins
 constexpr double kFriction = 0.5;
+constexpr double kMaxDepenetrationSpeed = 1.0;  // m/s
 constexpr double kSampleSpacing = 0.04;  // m between edge sample points
 
 std::shared_ptr<spdlog::logger> logger() {
@@ -544,7 +545,12 @@ struct World::Impl {
       double k = m_n * omega * omega;
       double c = 2.0 * kContactZeta * m_n * omega;
       double vn = v_rel.dot(cp.n_W);
-      double fn = k * std::min(cp.depth, 0.01) - c * vn;  // deep squeezes saturate
+      // Deep squeezes saturate, and the spring stops pushing once the point separates faster than
+      // kMaxDepenetrationSpeed (as PhysX's max depenetration velocity): two thin parts that
+      // tunnelled into each other (interlocked L brackets) are pulled apart gently instead of
+      // storing the squeeze and throwing a part metres high.
+      const double spring = vn < kMaxDepenetrationSpeed ? k * std::min(cp.depth, 0.01) : 0.0;
+      double fn = spring - c * vn;
       if (fn <= 0.0) continue;
       Eigen::Vector3d f = fn * cp.n_W;
       Eigen::Vector3d vt = v_rel - vn * cp.n_W;

@@ -624,6 +624,34 @@ struct SimRobot::Impl {
     });
   }
 
+  // Spots on a grid over the bin floor, one cell per part with room around it, starting at the
+  // cell after the last part released there: parts that do not land on each other stay put.
+  static std::vector<Eigen::Vector2d> releaseSpots(const sim::BinSpec& bin,
+                                                   const planning::PartGeometry& part,
+                                                   int already_placed) {
+    Eigen::Vector2d half_part = Eigen::Vector2d::Zero();
+    for (const sim::Shape& shape : part.shapes_O) {
+      const Eigen::Vector2d c = shape.X_BS.translation().head<2>();
+      const Eigen::Vector2d h = shape.half_extents_m.head<2>();
+      half_part = half_part.cwiseMax((c.cwiseAbs() + h));
+    }
+    const double gap = 0.03;
+    const Eigen::Vector2d inner(bin.size_m.x() - 2.0 * bin.wall_thickness_m - 2.0 * gap,
+                                bin.size_m.y() - 2.0 * bin.wall_thickness_m - 2.0 * gap);
+    const int cols = std::max(1, static_cast<int>(inner.x() / (2.0 * half_part.x() + gap)));
+    const int rows = std::max(1, static_cast<int>(inner.y() / (2.0 * half_part.y() + gap)));
+    const Eigen::Vector2d pitch(inner.x() / cols, inner.y() / rows);
+    std::vector<Eigen::Vector2d> cells;
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        cells.emplace_back(-0.5 * inner.x() + (c + 0.5) * pitch.x(),
+                           -0.5 * inner.y() + (r + 0.5) * pitch.y());
+    std::vector<Eigen::Vector2d> spots;
+    const int n = static_cast<int>(cells.size());
+    for (int k = 0; k < std::min(n, 6); ++k) spots.push_back(cells[(already_placed + k) % n]);
+    return spots;
+  }
+
   // Place: a level release above the class's bin, vacuum off, check the part left the cup, and
   // back to the viewing configuration for the drive.
   void startPlace(const std::string& bin_id) {
@@ -645,6 +673,7 @@ struct SimRobot::Impl {
     request.X_EO = carrying_X_EO;
     request.part_body_id = bodyIdOf(carrying_part_id);
     request.q_start = armConfig();
+    request.release_spots_m = releaseSpots(*bin, request.part, placed_per_bin[bin->id]);
     collision.detachPart();  // the place planner attaches it for its call
     const planning::PlacePlan plan = place_planner.plan(request);
     collision.attachPart(request.part.shapes_O, carrying_X_EO, request.part_body_id);
@@ -661,11 +690,12 @@ struct SimRobot::Impl {
     });
     queueVacuum(false);
     queueWait(0.8);
-    queueCall([this, part_id]() -> std::optional<std::string> {
+    queueCall([this, part_id, placed_key = bin->id]() -> std::optional<std::string> {
       if (world.isHolding())
         return std::string("place: release_failed (the part stayed on the cup)");
       collision.detachPart();
       part_logs[part_id].release_time_s = now();
+      ++placed_per_bin[placed_key];
       if (const auto truth = world.partState(part_id)) {  // for the log only
         const Eigen::Vector3d p = truth->X_WO.translation();
         logger()->debug("t={:.1f}s: released {}, it is at ({:.3f}, {:.3f}, {:.3f}) (truth)", now(),
@@ -706,6 +736,7 @@ struct SimRobot::Impl {
   double step_deadline_s = 0.0;
   Progress arm_progress;
   std::string arm_activity;
+  std::map<std::string, int> placed_per_bin;  // releases so far, to spread the parts
   std::string carrying_part_id;
   sim::PartClass carrying_class = sim::PartClass::kCoverPlateA;
   Eigen::Isometry3d carrying_X_EO = Eigen::Isometry3d::Identity();

@@ -114,6 +114,28 @@ TEST(World, SevenBracketsDroppedOnEachOtherAllStayInTheirBin) {
   }
 }
 
+// Brackets released on one spot, turned alternately by half a turn, tunnel into each other
+// (4 mm legs): they must come apart gently. The squeeze once threw one 5.8 m high.
+TEST(World, InterlockingBracketsAreNotThrownOutOfTheBin) {
+  auto w = makeWorld("case_a");
+  double highest = 0.0;
+  for (int k = 0; k < 7; ++k) {
+    w->setPartPose("l_bracket_" + std::to_string(k + 1), poseAt(1.4, 2.15, 0.2, (k % 2) * M_PI));
+    for (int i = 0; i < 300; ++i) {
+      w->step(0.01);
+      for (int j = 0; j < k; ++j) {
+        const double z = w->partState("l_bracket_" + std::to_string(j + 1))->X_WO.translation().z();
+        highest = std::max(highest, z);
+      }
+    }
+  }
+  EXPECT_LT(highest, 0.3) << "a bracket already in the bin was thrown up";
+  for (int k = 1; k <= 7; ++k) {
+    const std::string id = "l_bracket_" + std::to_string(k);
+    EXPECT_EQ(locationOf(*w, id), PartLocation::kInOwnBin) << id;
+  }
+}
+
 // Puts a part in the air so that its grasp face touches the cup, tilted about x by tilt_rad.
 Eigen::Isometry3d partUnderCup(const World& w, const std::string& id, double tilt_rad) {
   Eigen::Isometry3d X_WE = w.framePose("suction_cup");
