@@ -68,12 +68,14 @@ void fromConfig(const ArmConfig& q, ob::State* s, bool constrained) {
 class Validity : public ob::StateValidityChecker {
  public:
   Validity(const ob::SpaceInformationPtr& si, const CollisionModel& model, CheckOptions check,
-           bool constrained)
+           bool constrained, std::uint64_t& counter)
       : StateValidityChecker(si),
         model_(model),
         check_(std::move(check)),
-        constrained_(constrained) {}
+        constrained_(constrained),
+        counter_(counter) {}
   bool isValid(const ob::State* s) const override {
+    ++counter_;
     return model_.isValid(toConfig(s, constrained_), check_);
   }
 
@@ -81,6 +83,7 @@ class Validity : public ob::StateValidityChecker {
   const CollisionModel& model_;
   CheckOptions check_;
   bool constrained_;
+  std::uint64_t& counter_;
 };
 
 // Straight joint segments checked every max_step_m of robot motion.
@@ -98,6 +101,7 @@ class LeverMotionValidator : public ob::MotionValidator {
   bool checkMotion(const ob::State* s1, const ob::State* s2,
                    std::pair<ob::State*, double>& last_valid) const override {
     const ArmConfig a = toConfig(s1, false), b = toConfig(s2, false);
+    planner_.countCheck();
     const int n = planner_.segmentSteps(a, b, step_m_);
     for (int i = 1; i <= n; ++i) {
       if (!planner_.model().isValid(a + (b - a) * (double(i) / n), check_)) {
@@ -236,6 +240,7 @@ int ArmPlanner::segmentSteps(const ArmConfig& a, const ArmConfig& b, double max_
 
 bool ArmPlanner::isSegmentValid(const ArmConfig& a, const ArmConfig& b, const CheckOptions& check,
                                 double max_step_m) const {
+  ++checks_;
   const int n = segmentSteps(a, b, max_step_m);
   if (!model_.isValid(b, check)) return false;
   // Coarse-to-fine order: a blocked segment is usually found after a few checks.
@@ -346,7 +351,8 @@ ArmPlanResult ArmPlanner::plan(const ArmPlanRequest& request) const {
     si->setMotionValidator(
         std::make_shared<LeverMotionValidator>(si, *this, request.check, step_m));
   }
-  si->setStateValidityChecker(std::make_shared<Validity>(si, model_, request.check, projected));
+  si->setStateValidityChecker(
+      std::make_shared<Validity>(si, model_, request.check, projected, checks_));
   si->setup();
 
   // Start and goal on the manifold (IK solutions are within its tolerance, not exactly on it).
@@ -416,14 +422,22 @@ ArmPlanResult ArmPlanner::plan(const ArmPlanRequest& request) const {
   planner->setProblemDefinition(pdef);
   planner->setup();
   const auto t_solve = Clock::now();
-  const ob::PlannerStatus status =
-      planner->solve(ob::timedPlannerTerminationCondition(request.time_limit_s));
+  // The check budget ends the search, not the clock, so that the same request gives the same
+  // answer on a loaded machine; the time limit only guards against a budget set too high.
+  const std::uint64_t checks_at_start = checks_;
+  const std::uint64_t budget = request.max_checks;
+  const ob::PlannerStatus status = planner->solve(ob::plannerOrTerminationCondition(
+      ob::timedPlannerTerminationCondition(request.time_limit_s),
+      ob::PlannerTerminationCondition(
+          [this, checks_at_start, budget] { return checks_ - checks_at_start >= budget; })));
   ArmPlanResult result;
   result.plan_time_s = secondsSince(t_solve);
   if (status != ob::PlannerStatus::EXACT_SOLUTION) {
     result.failure = ArmFailure::kNoPlanInTime;
-    result.message = std::string("no path within ") + std::to_string(request.time_limit_s) +
-                     " s (" + status.asString() + ")";
+    result.message = "no path within " + std::to_string(checks_ - checks_at_start) +
+                     " collision checks in " + std::to_string(secondsSince(t_solve)) + " s (" +
+                     status.asString() + ")";
+    spdlog::debug("arm plan: {}", result.message);
     result.total_time_s = secondsSince(t0);
     return result;
   }

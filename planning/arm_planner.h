@@ -32,7 +32,10 @@ struct ArmPlanRequest {
   ArmConfig start = ArmConfig::Zero();
   ArmConfig goal = ArmConfig::Zero();
   PlannerType planner = PlannerType::kRrtConnect;
-  double time_limit_s = 1.0;
+  // The search stops after this many state and motion checks (deterministic), or at the time
+  // limit (a guard) whichever comes first.
+  std::uint64_t max_checks = 2500;  // about 1 s on this machine (docs/benchmarks.md)
+  double time_limit_s = 5.0;
   std::uint64_t seed = 1;
   CheckOptions check;
   /// Largest motion (m) of any robot point between two collision checks; 0 = the model's margin,
@@ -91,9 +94,12 @@ class ArmPlanner {
                  double sample_rad = 0.005) const;
 
   const CollisionModel& model() const { return model_; }
+  /// Counts one motion check against the current search's budget (motion validators call it).
+  void countCheck() const { ++checks_; }
 
  private:
   const CollisionModel& model_;
+  mutable std::uint64_t checks_ = 0;  // state and motion checks made, ever (budgets diff it)
 };
 
 }  // namespace evb::planning

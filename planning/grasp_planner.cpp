@@ -87,9 +87,13 @@ Eigen::Isometry3d GraspPlanner::cupPoseAt(const Eigen::Isometry3d& X_WO,
 
 std::vector<Eigen::Vector3d> GraspPlanner::candidatePoints(const Eigen::Isometry3d& X_WO,
                                                            const PartGeometry& part) const {
+  // The cup seals while its centre is half a radius inside the face's edge (the gripper's rule in
+  // sim/world.cpp); 5 mm more leave room for the tracker's error. On a narrow face next to a wall
+  // (the L bracket's leg) the offsets away from the wall give the stem room the centre does not.
   const Eigen::Vector3d c = part.grasp_face_center_O;
-  const double hx = std::max(0.0, 0.5 * part.grasp_face_size_m.x() - options_.cup_radius_m - 0.005);
-  const double hy = std::max(0.0, 0.5 * part.grasp_face_size_m.y() - options_.cup_radius_m - 0.005);
+  const double inset = 0.5 * options_.cup_radius_m + 0.005;
+  const double hx = std::max(0.0, 0.5 * part.grasp_face_size_m.x() - inset);
+  const double hy = std::max(0.0, 0.5 * part.grasp_face_size_m.y() - inset);
   std::vector<Eigen::Vector3d> offsets;
   for (double fx : {-0.5, 0.0, 0.5})
     for (double fy : {-0.5, 0.0, 0.5}) {
@@ -178,7 +182,9 @@ Reachability GraspPlanner::isReachable(const Eigen::Isometry3d& X_WO, const Part
   for (std::size_t k = 0; k < points.size() && int(k) < options_.max_candidates; ++k) {
     Approach a;
     std::string message;
-    if (solveApproach(X_WO, points[k], q_ref, part_body_id, a, out.reason, message)) {
+    const bool ok = solveApproach(X_WO, points[k], q_ref, part_body_id, a, out.reason, message);
+    if (k == 0) out.message = message;
+    if (ok) {
       out.reachable = true;
       out.reason = ArmFailure::kNone;
       out.candidate = static_cast<int>(k);

@@ -25,7 +25,7 @@ struct GraspOptions {
   double tilt_tolerance_rad = 5.0 * M_PI / 180.0;
   OrientationMode orientation_mode = OrientationMode::kProjected;
   PlannerType planner = PlannerType::kRrtConnect;
-  double time_limit_s = 1.0;  // per planned segment
+  double time_limit_s = 5.0;  // per planned segment (a guard: searches end on their check budget)
   std::uint64_t seed = 1;
   int max_candidates = 9;
   TimingOptions timing;
@@ -70,6 +70,7 @@ struct GraspPlan {
 struct Reachability {
   bool reachable = false;
   ArmFailure reason = ArmFailure::kNoIk;
+  std::string message;  // why the closest suction point failed, when none is reachable
   int candidate = -1;
   ArmConfig q_grasp = ArmConfig::Zero();
   ArmConfig q_pregrasp = ArmConfig::Zero();

@@ -525,8 +525,14 @@ struct SimRobot::Impl {
 
   planning::Reachability reachability(const Detection& target, const sim::Pose2& base) {
     prepareCollisionModel(base);
-    return grasp_planner.isReachable(target.X_WO, part_geometries.at(target.part_class),
-                                     bodyIdOf(target.part_id), base, armConfig());
+    planning::Reachability r =
+        grasp_planner.isReachable(target.X_WO, part_geometries.at(target.part_class),
+                                  bodyIdOf(target.part_id), base, armConfig());
+    if (!r.reachable) {
+      logger()->debug("{} not reachable from ({:.3f}, {:.3f}, {:.3f}): {}", target.part_id, base.x,
+                      base.y, base.yaw, r.message);
+    }
+    return r;
   }
 
   void queueSegment(const planning::ArmSegment& segment) {
