@@ -436,6 +436,7 @@ struct SimRobot::Impl {
     detection.part_class = request.part_class;
     detection.X_WO = last_tracking->X_WO;
     detection.part_id = identifyPart(detection);
+    last_seen_view_point[detection.part_class] = nearestViewPoint();
     if (!detection.part_id.empty()) {
       PartLog& log = part_logs[detection.part_id];
       ++log.detections;
@@ -762,6 +763,7 @@ struct SimRobot::Impl {
   std::optional<OperatorTracking> last_tracking;
   int operator_answers = 0;
   std::set<std::pair<std::string, sim::PartClass>> exhausted_view_points;
+  std::map<sim::PartClass, std::string> last_seen_view_point;  // where the class was last found
 
   std::map<std::string, PartLog> part_logs;
   double operator_time_s = 0.0;
@@ -780,6 +782,17 @@ sim::Pose2 SimRobot::estimatedBasePose() const { return impl_->navigator.estimat
 
 std::vector<NamedPose> SimRobot::viewPoints(std::optional<sim::PartClass> for_class) const {
   std::vector<NamedPose> poses;
+  // Parts of a class lie together: look first where the class was last found.
+  if (for_class) {
+    const auto seen = impl_->last_seen_view_point.find(*for_class);
+    if (seen != impl_->last_seen_view_point.end() &&
+        !impl_->exhausted_view_points.count({seen->second, *for_class})) {
+      if (const auto view = impl_->scenario.view_points.find(seen->second);
+          view != impl_->scenario.view_points.end()) {
+        return {{seen->second, view->second.pose}};
+      }
+    }
+  }
   for (const auto& [id, view] : impl_->scenario.view_points) {
     if (for_class && impl_->exhausted_view_points.count({id, *for_class})) continue;
     poses.push_back({id, view.pose});
