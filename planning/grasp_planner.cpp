@@ -158,8 +158,7 @@ bool GraspPlanner::solveApproach(const Eigen::Isometry3d& X_WO, const Eigen::Vec
   const Eigen::Vector3d p_contact = out.X_BE_grasp.translation();
   const double step_m = std::max(model_.options().margin_m, 1e-3);
   for (std::size_t i = 1; i < back.path.size(); ++i) {
-    if ((kin.toolPose(back.path[i - 1]).translation() - p_contact).norm() <
-        options_.contact_zone_m)
+    if ((kin.toolPose(back.path[i - 1]).translation() - p_contact).norm() < options_.contact_zone_m)
       continue;
     if (!planner_.isSegmentValid(back.path[i - 1], back.path[i], touch, step_m)) {
       reason = ArmFailure::kCartesianPathBlocked;

@@ -58,6 +58,7 @@ void Navigator::start(const sim::Pose2& goal) {
   progress_time_s_ = last_time_s_;
   lost_since_s_ = -1.0;
   first_plan_ = true;
+  escapes_ = 0;
   failure_detail_.clear();
   last_plan_reason_.clear();
   stats_ = {};
@@ -219,6 +220,26 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
     return finish(NavStatus::kSucceeded, "", dt);
   }
 
+  if (phase_ == Phase::kEscape) {
+    // Back away along the clearance gradient (holonomic: no turn), within the rollout check,
+    // then plan afresh from the roomier pose.
+    if (time_s >= escape_until_s_) {
+      phase_ = Phase::kPlan;
+      progress_ref_m_ = 1e30;
+    } else {
+      const Eigen::Vector2d g = costmap_.distanceGradient(est.x, est.y);
+      BaseTwist cmd;
+      if (g.norm() > 1e-6) {
+        const Eigen::Vector2d v = g.normalized() * config_.escape_speed_mps;
+        const double c = std::cos(est.yaw), sn = std::sin(est.yaw);
+        cmd = {c * v.x() + sn * v.y(), -sn * v.x() + c * v.y(), 0.0};
+      }
+      const BaseTwist prev = tracker_.lastCommand();
+      out.status = NavStatus::kRunning;
+      out.cmd_vel = safeCommand(tracker_.applyLimits(cmd, dt), est, dt, prev);
+      return out;
+    }
+  }
   if (phase_ == Phase::kPlan) {
     if (plan(time_s)) {
       phase_ = Phase::kTrack;
@@ -281,6 +302,20 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
   if (remaining < progress_ref_m_ - config_.progress_epsilon_m) {
     progress_ref_m_ = remaining;
     progress_time_s_ = time_s;
+  } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5 &&
+             escapes_ < config_.max_escapes) {
+    ++escapes_;
+    ++stats_.escapes;
+    logger()->debug("no progress towards ({:.2f}, {:.2f}): backing away from the nearest obstacle",
+                    goal_.x, goal_.y);
+    // Marks the lasers no longer see may be what holds the base: keep only the near ones.
+    costmap_.clearObstaclesFartherThan(est.x, est.y, 1.5);
+    phase_ = Phase::kEscape;
+    escape_until_s_ = time_s + config_.escape_time_s;
+    progress_time_s_ = time_s;
+    out.status = NavStatus::kRunning;
+    out.cmd_vel = tracker_.stop(dt);
+    return out;
   } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5) {
     failure_detail_ = "no progress along the band";
     if (logger()->should_log(spdlog::level::debug)) {
@@ -294,10 +329,11 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
           }
         }
       }
-      logger()->debug("stuck: clearance {:.3f} m, safety stops {}, band breaks {}, plans {}, "
-                      "{} laser marks within 1.5 m:{}; band {} bubbles, length {:.2f}",
-                      costmap_.footprintClearance(est), stats_.safety_stops, stats_.band_breaks,
-                      stats_.global_plans, marks, where, band_.bubbles().size(), band_.length());
+      logger()->debug(
+          "stuck: clearance {:.3f} m, safety stops {}, band breaks {}, plans {}, "
+          "{} laser marks within 1.5 m:{}; band {} bubbles, length {:.2f}",
+          costmap_.footprintClearance(est), stats_.safety_stops, stats_.band_breaks,
+          stats_.global_plans, marks, where, band_.bubbles().size(), band_.length());
     }
     return finish(NavStatus::kFailed, "blocked", dt);
   }

@@ -26,8 +26,8 @@ struct NavigatorConfig {
   AmclConfig amcl;
   double xy_tolerance_m = 0.05;
   double yaw_tolerance_rad = 3.0 * M_PI / 180.0;
-  double blocked_timeout_s = 10.0;      // FAILURE "blocked" after no path / no progress this long
-  double replan_interval_s = 0.5;       // retry period while blocked
+  double blocked_timeout_s = 30.0;  // FAILURE "blocked" after no path this long (people step aside)
+  double replan_interval_s = 0.5;   // retry period while blocked
   double progress_epsilon_m = 0.10;     // remaining distance must shrink this much ...
   double no_progress_timeout_s = 30.0;  // ... within this time, else FAILURE "blocked"
   double lost_std_m = 0.5;              // FAILURE "localisation_lost" above this position std dev
@@ -37,6 +37,9 @@ struct NavigatorConfig {
   double safety_padding_m = 0.036;      // footprint padding of that check (planning uses more)
   double recovery_keep_radius_m = 5.0;  // a failed plan forgets laser marks farther than this
   double stuck_replan_s = 1.0;          // held by the safety check this long: plan again from here
+  int max_escapes = 2;                  // no progress: back away from the nearest obstacle ...
+  double escape_time_s = 3.0;           // ... for this long, this many times per goal, then fail
+  double escape_speed_mps = 0.15;
 };
 
 enum class NavStatus { kIdle, kRunning, kSucceeded, kFailed };
@@ -58,6 +61,7 @@ struct NavStats {
   double max_band_ms = 0.0;
   double time_blocked_s = 0.0;
   int safety_stops = 0;  // ticks on which the rollout check had to slow or stop the base
+  int escapes = 0;       // times the base backed away from an obstacle after making no progress
 };
 
 /// One navigation goal at a time, stepped by update() from simulated time. Guarantees: commands
@@ -92,7 +96,7 @@ class Navigator {
   const NavigatorConfig& config() const { return config_; }
 
  private:
-  enum class Phase { kIdle, kPlan, kTrack, kBlocked, kDone };
+  enum class Phase { kIdle, kPlan, kTrack, kBlocked, kEscape, kDone };
   NavUpdate finish(NavStatus status, const std::string& reason, double dt);
   bool plan(double time_s);
   /// Scales the command down (to a stop if needed) until its rollout keeps the footprint free.
@@ -122,6 +126,8 @@ class Navigator {
   double lost_since_s_ = -1.0;
   double unsafe_since_s_ = -1.0;
   bool first_plan_ = true;
+  int escapes_ = 0;
+  double escape_until_s_ = 0.0;
   std::string failure_detail_;    // which watchdog failed the goal, for the log
   std::string last_plan_reason_;  // A*'s reason on the latest plan ("" when it found a path)
   NavStats stats_;

@@ -87,8 +87,9 @@ PlacePlan PlacePlanner::plan(const PlaceRequest& request) const {
         const Eigen::Vector3d spot_W = request.X_W_bin * Eigen::Vector3d(spot.x(), spot.y(), 0.0);
         X_WO.translation() = Eigen::Vector3d(spot_W.x(), spot_W.y(), rim_z + clearance);
         const Eigen::Isometry3d X_WE = X_WO * request.X_EO.inverse();
-        const IkResult r = kin.solveIk(X_WB.inverse() * X_WE, request.q_start, ik,
-                                       [&](const ArmConfig& q) { return model_.isValid(q, check); });
+        const IkResult r =
+            kin.solveIk(X_WB.inverse() * X_WE, request.q_start, ik,
+                        [&](const ArmConfig& q) { return model_.isValid(q, check); });
         if (!r.ok) continue;
         const double d = (r.q - request.q_start).norm();
         if (d < best) {

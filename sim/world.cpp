@@ -43,7 +43,7 @@ constexpr double kMaxContactOmega = 2000.0;
 constexpr double kContactZeta = 0.5;  // restitution ~0.2: parts do not bounce out of bins
 constexpr double kFriction = 0.5;
 constexpr double kMaxDepenetrationSpeed = 1.0;  // m/s
-constexpr double kSampleSpacing = 0.04;  // m between edge sample points
+constexpr double kSampleSpacing = 0.04;         // m between edge sample points
 
 std::shared_ptr<spdlog::logger> logger() {
   static std::shared_ptr<spdlog::logger> instance = [] {

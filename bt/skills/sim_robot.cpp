@@ -25,6 +25,7 @@
 #include "planning/place_planner.h"
 #include "planning/trajectory_timing.h"
 #include "sim/image_io.h"
+#include "sim/obstacle_scheduler.h"
 #include "sim/occupancy_map_builder.h"
 #include "sim/scoring.h"
 #include "sim/sensors.h"
@@ -75,7 +76,8 @@ struct SimRobot::Impl {
         place_planner(collision, graspOptions(options_in)),
         tracker(perception::defaultModelsDir(options.source_root)),
         simulated_operator(options.seed * 7919 + 17, operatorConfig(options)),
-        navigator(buildMap(world_in, world_in.scenario()), navigatorConfig(options)) {
+        navigator(buildMap(world_in, world_in.scenario()), navigatorConfig(options)),
+        obstacle_scheduler(world_in.scenario().obstacle_policy, options.seed * 104729 + 3) {
     navigator.initializePose(scenario.start_pose);
   }
 
@@ -130,6 +132,7 @@ struct SimRobot::Impl {
       next_laser_time_s = t + options.laser_period_s;
     }
     const planning::NavUpdate nav = navigator.update(world.odometry(), scans, t);
+    if (navigating && drive_unannounced && !navigator.globalPath().empty()) announceDrive();
     world.setBaseVelocity(nav.cmd_vel.vx, nav.cmd_vel.vy, nav.cmd_vel.wz);
     if (navigating && now() - nav_started_s > options.navigation_timeout_s) {
       const sim::Pose2 here = navigator.estimate();
@@ -155,6 +158,31 @@ struct SimRobot::Impl {
     watchHeldPart();
     updateDetection();
     (void)dt_s;
+  }
+
+  // Case B: the environment answers the start of a drive to a bin or across the table with an
+  // obstacle on the planned path (the scenario's seeded policy); the robot sees it only through
+  // its lasers.
+  void announceDrive() {
+    drive_unannounced = false;
+    const sim::Pose2 goal = navigator.goal(), here = navigator.estimate();
+    sim::DriveKind kind = sim::DriveKind::kOther;
+    for (const sim::BinSpec& bin : scenario.bins) {
+      const auto place = scenario.basePose(bin.place_pose_id);
+      if (place && std::hypot(place->x - goal.x, place->y - goal.y) < 0.05) {
+        kind = sim::DriveKind::kToBin;
+      }
+    }
+    if (kind == sim::DriveKind::kOther && (goal.y > 0.0) != (here.y > 0.0)) {
+      kind = sim::DriveKind::kToOtherSide;
+    }
+    std::vector<Eigen::Vector2d> path;
+    for (const sim::Pose2& p : navigator.globalPath()) path.emplace_back(p.x, p.y);
+    if (const auto obstacle = obstacle_scheduler.onDriveStart(kind, path)) {
+      const int id = world.spawnObstacle(*obstacle);
+      logger()->debug("t={:.1f}s: obstacle {} appears at ({:.2f}, {:.2f}) on the way", now(), id,
+                      obstacle->pose.x, obstacle->pose.y);
+    }
   }
 
   void updateArm() {
@@ -583,11 +611,12 @@ struct SimRobot::Impl {
       const Eigen::Vector3d t =
           truth ? Eigen::Vector3d(truth->X_WO.translation()) : Eigen::Vector3d::Zero();
       const sim::Pose2 b = navigator.estimate(), bt = world.trueBasePose();
-      logger()->debug("t={:.1f}s: grasp {} at ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, "
-                      "{:.4f}); base ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, {:.4f}); "
-                      "plan {}",
-                      now(), target.part_id, e.x(), e.y(), e.z(), t.x(), t.y(), t.z(), b.x, b.y,
-                      b.yaw, bt.x, bt.y, bt.yaw, plan.ok() ? "ok" : plan.message);
+      logger()->debug(
+          "t={:.1f}s: grasp {} at ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, "
+          "{:.4f}); base ({:.4f}, {:.4f}, {:.4f}), truth ({:.4f}, {:.4f}, {:.4f}); "
+          "plan {}",
+          now(), target.part_id, e.x(), e.y(), e.z(), t.x(), t.y(), t.z(), b.x, b.y, b.yaw, bt.x,
+          bt.y, bt.yaw, plan.ok() ? "ok" : plan.message);
     }
     if (!plan.ok()) {
       arm_progress = Progress::failed(armFailure("grasp", plan.failure, plan.message));
@@ -731,6 +760,8 @@ struct SimRobot::Impl {
   perception::Tracker tracker;
   perception::SimulatedOperator simulated_operator;
   planning::Navigator navigator;
+  sim::ObstacleScheduler obstacle_scheduler;
+  bool drive_unannounced = false;  // the drive's first plan has not been shown to the scheduler
 
   std::vector<sim::LaserScan> scans;
   double next_laser_time_s = 0.0;
@@ -825,6 +856,7 @@ std::optional<sim::Pose2> SimRobot::namedBasePose(const std::string& id) const {
 void SimRobot::startNavigation(const sim::Pose2& goal) {
   impl_->navigator.start(goal);
   impl_->navigating = true;
+  impl_->drive_unannounced = true;
   impl_->nav_started_s = impl_->now();
   impl_->nav_progress = Progress::running();
 }

@@ -34,8 +34,8 @@ struct SimRobotOptions {
   double operator_reaction_time_s = 8.0;  // charged to the run (sim time) per answer
   int max_operator_answers = 5;           // answers per detection before DetectObject fails
   double laser_period_s = 0.08;           // 12.5 Hz
-  double arm_plan_time_limit_s = 5.0;  // a guard: plans end on their collision-check budget
-  double navigation_timeout_s = 120.0;  // a drive still going after this long fails
+  double arm_plan_time_limit_s = 5.0;     // a guard: plans end on their collision-check budget
+  double navigation_timeout_s = 120.0;    // a drive still going after this long fails
 };
 
 /// A click of the operator, pixels (u right, v down).

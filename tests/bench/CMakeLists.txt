@@ -6,9 +6,10 @@ add_library(evb_bench STATIC
   perception_bench.cpp
   arm_bench.cpp
   nav_bench.cpp
+  nav_world_bench.cpp  # the real worlds, through the robot facade
   sim_bench.cpp
   ../planning/nav_sim.cpp  # the 2D case A replica the nav suite drives
 )
 evb_warnings(evb_bench)
 target_include_directories(evb_bench PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evb_bench PUBLIC evb_bt evb_sim evb_perception evb_planning)
+target_link_libraries(evb_bench PUBLIC evb_bt evb_sim evb_perception evb_planning evb_skills)

@@ -5,8 +5,13 @@ namespace evb::bench {
 
 const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> suites = {
-      {"bt", &runBtBench},   {"sensors", &runSensorsBench}, {"perception", &runPerceptionBench},
-      {"arm", &runArmBench}, {"nav", &runNavBench},         {"sim", &runSimBench},
+      {"bt", &runBtBench},
+      {"sensors", &runSensorsBench},
+      {"perception", &runPerceptionBench},
+      {"arm", &runArmBench},
+      {"nav", &runNavBench},
+      {"sim", &runSimBench},
+      {"nav_world", &runNavWorldBench},
   };
   return suites;
 }

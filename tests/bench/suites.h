@@ -12,6 +12,7 @@ void runSensorsBench(const Options& options, std::vector<Figure>& figures);
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
 void runArmBench(const Options& options, std::vector<Figure>& figures);
 void runNavBench(const Options& options, std::vector<Figure>& figures);
+void runNavWorldBench(const Options& options, std::vector<Figure>& figures);
 void runSimBench(const Options& options, std::vector<Figure>& figures);
 
 }  // namespace evb::bench

@@ -103,8 +103,7 @@ TEST(World, SevenBracketsDroppedOnEachOtherAllStayInTheirBin) {
   const double xy[7][2] = {{1.595, 2.237}, {1.741, 2.149}, {1.410, 2.358}, {1.582, 2.240},
                            {1.696, 2.173}, {1.471, 2.277}, {1.597, 2.228}};
   for (int k = 0; k < 7; ++k) {
-    w->setPartPose("l_bracket_" + std::to_string(k + 1),
-                   poseAt(xy[k][0], xy[k][1], 0.6, 0.3 * k));
+    w->setPartPose("l_bracket_" + std::to_string(k + 1), poseAt(xy[k][0], xy[k][1], 0.6, 0.3 * k));
     w->step(3.0);
   }
   w->step(10.0);

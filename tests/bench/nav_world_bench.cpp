@@ -1,0 +1,100 @@
+// Navigation in the real worlds (Simbody base, Embree lasers, AMCL on the ray-cast survey map):
+// the robot drives the mission's legs between view points, candidate poses and place poses in
+// case A (static) and case B (the scenario's obstacles crossing the aisles), as the mission does.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "bt/skills/sim_robot.h"
+#include "planning/navigator.h"
+#include "sim/sensors.h"
+#include "sim/world.h"
+#include "tests/bench/suites.h"
+
+namespace evb::bench {
+namespace {
+
+struct WorldDrives {
+  int goals = 0;
+  int reached = 0;
+  std::vector<double> time_vs_ideal;
+  std::vector<double> localisation_error_m;  // |estimate - truth|, every 0.5 s while driving
+};
+
+// The legs of a mission: each class's side of the table to its bin and back, and across.
+std::vector<std::string> missionRoute(bool quick) {
+  std::vector<std::string> route = {
+      "bottom_view_1", "place_cover_plate_a",  "bottom_view_3", "place_cover_plate_a",
+      "bottom_9",      "place_battery_module", "top_view_1",    "place_cover_plate_b",
+      "top_view_2",    "place_battery_module", "top_view_3",    "place_l_bracket",
+      "top_9",         "place_l_bracket",      "top_1",         "place_cover_plate_b",
+      "top_view_4",    "place_battery_module", "bottom_1",      "place_l_bracket"};
+  if (quick) route.resize(6);
+  return route;
+}
+
+WorldDrives driveRoute(const std::string& scenario, const Options& options) {
+  auto world = sim::World::load(scenario, options.source_root, 7);
+  sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
+  sensor_options.seed = 11;
+  sim::Sensors sensors(sensor_options);
+  skills::SimRobotOptions robot_options;
+  robot_options.source_root = options.source_root;
+  robot_options.seed = 7;
+  skills::SimRobot robot(*world, sensors, robot_options);
+  const double max_speed = robot.navigator().config().robot.limits.max_linear_speed_mps;
+  WorldDrives out;
+  for (const std::string& id : missionRoute(options.quick)) {
+    const auto goal = robot.namedBasePose(id);
+    if (!goal) continue;
+    const sim::Pose2 from = world->trueBasePose();
+    robot.startNavigation(*goal);
+    ++out.goals;
+    const double t0 = world->time();
+    double next_sample = t0;
+    skills::Progress progress = robot.navigationProgress();
+    while (progress.isRunning() && world->time() - t0 < 150.0) {
+      world->step(0.01);
+      robot.update(0.01);
+      progress = robot.navigationProgress();
+      if (world->time() >= next_sample) {
+        const sim::Pose2 est = robot.estimatedBasePose(), truth = world->trueBasePose();
+        out.localisation_error_m.push_back(std::hypot(est.x - truth.x, est.y - truth.y));
+        next_sample += 0.5;
+      }
+    }
+    if (progress.state != skills::Progress::State::kSucceeded) continue;
+    ++out.reached;
+    const double path = robot.navigator().stats().global_plans > 0
+                            ? std::max(0.05, planning::pathLength(robot.navigator().globalPath()))
+                            : std::hypot(goal->x - from.x, goal->y - from.y);
+    out.time_vs_ideal.push_back((world->time() - t0) / (path / max_speed));
+  }
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * (v.size() - 1)))];
+}
+
+}  // namespace
+
+void runNavWorldBench(const Options& options, std::vector<Figure>& figures) {
+  const WorldDrives a = driveRoute("case_a", options);
+  figures.push_back({"nav_world_success_rate_case_a", a.goals ? double(a.reached) / a.goals : 0.0,
+                     "", "1.0 (mission legs)"});
+  figures.push_back({"nav_world_time_vs_ideal_case_a", quantile(a.time_vs_ideal, 0.5), "x", ""});
+  figures.push_back(
+      {"amcl_err_m_p95_world_case_a", quantile(a.localisation_error_m, 0.95), "m", "<= 0.05"});
+  const WorldDrives b = driveRoute("case_b", options);
+  figures.push_back({"nav_world_success_rate_case_b", b.goals ? double(b.reached) / b.goals : 0.0,
+                     "", "1.0 (obstacles crossing)"});
+  figures.push_back({"nav_world_time_vs_ideal_case_b", quantile(b.time_vs_ideal, 0.5), "x", ""});
+  figures.push_back(
+      {"amcl_err_m_p95_world_case_b", quantile(b.localisation_error_m, 0.95), "m", "<= 0.05"});
+}
+
+}  // namespace evb::bench
