@@ -83,18 +83,16 @@ double quantile(std::vector<double> v, double q) {
 }  // namespace
 
 void runNavWorldBench(const Options& options, std::vector<Figure>& figures) {
-  const WorldDrives a = driveRoute("case_a", options);
-  figures.push_back({"nav_world_success_rate_case_a", a.goals ? double(a.reached) / a.goals : 0.0,
-                     "", "1.0 (mission legs)"});
-  figures.push_back({"nav_world_time_vs_ideal_case_a", quantile(a.time_vs_ideal, 0.5), "x", ""});
-  figures.push_back(
-      {"amcl_err_m_p95_world_case_a", quantile(a.localisation_error_m, 0.95), "m", "<= 0.05"});
-  const WorldDrives b = driveRoute("case_b", options);
-  figures.push_back({"nav_world_success_rate_case_b", b.goals ? double(b.reached) / b.goals : 0.0,
-                     "", "1.0 (obstacles crossing)"});
-  figures.push_back({"nav_world_time_vs_ideal_case_b", quantile(b.time_vs_ideal, 0.5), "x", ""});
-  figures.push_back(
-      {"amcl_err_m_p95_world_case_b", quantile(b.localisation_error_m, 0.95), "m", "<= 0.05"});
+  for (const char* scenario : {"case_a", "case_b"}) {
+    const std::string suffix = std::string("_") + scenario;
+    const WorldDrives d = driveRoute(scenario, options);
+    figures.push_back({"nav_world_success_rate" + suffix,
+                       d.goals ? double(d.reached) / d.goals : 0.0, "", "1.0 (mission legs)"});
+    figures.push_back(
+        {"nav_world_time_vs_ideal" + suffix, quantile(d.time_vs_ideal, 0.5), "x", ""});
+    figures.push_back(
+        {"amcl_err_m_p95_world" + suffix, quantile(d.localisation_error_m, 0.95), "m", "<= 0.05"});
+  }
 }
 
 }  // namespace evb::bench

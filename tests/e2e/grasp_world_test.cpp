@@ -5,9 +5,7 @@
 #include <map>
 #include <string>
 
-#include "bt/skills/sim_robot.h"
-#include "sim/sensors.h"
-#include "sim/world.h"
+#include "tests/e2e/world_robot.h"
 
 namespace evb::skills {
 namespace {
@@ -16,17 +14,11 @@ namespace {
 // its axis, came down onto the bracket's upright leg in the last 3 cm of the approach, where the
 // planner used to ignore the part for every link, and shoved the bracket off the tray.
 TEST(WorldGrasp, BracketIsPickedWithoutTheCameraHittingItsLeg) {
-  auto world = sim::World::load("case_a", EVB_SOURCE_ROOT, 1);
-  world->setArmPositions(world->scenario().look_at_table_rad);
-  sim::Sensors sensors(sim::SensorsOptions::kmrIiwaDefaults());
-  SimRobotOptions options;
-  options.source_root = EVB_SOURCE_ROOT;
-  SimRobot robot(*world, sensors, options);
+  testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
+  sim::World* world = setup.world.get();
+  SimRobot& robot = *setup.robot;
   robot.teleportBase({0.4025, 1.0574, 0.0309});
-  for (int i = 0; i < 50; ++i) {
-    world->step(0.01);
-    robot.update(0.01);
-  }
+  setup.step(0.5);
   std::map<std::string, Eigen::Vector3d> before;
   for (const sim::PartState& part : world->partStates()) before[part.id] = part.X_WO.translation();
 

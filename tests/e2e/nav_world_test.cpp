@@ -7,10 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "bt/skills/sim_robot.h"
-#include "planning/navigator.h"
-#include "sim/sensors.h"
-#include "sim/world.h"
+#include "tests/e2e/world_robot.h"
 
 namespace evb::skills {
 namespace {
@@ -24,16 +21,7 @@ struct Leg {
 
 class WorldNavigation : public ::testing::Test {
  protected:
-  void SetUp() override {
-    world = sim::World::load("case_a", EVB_SOURCE_ROOT, 3);
-    sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
-    sensor_options.seed = 5;
-    sensors = std::make_unique<sim::Sensors>(sensor_options);
-    SimRobotOptions options;
-    options.source_root = EVB_SOURCE_ROOT;
-    options.seed = 3;
-    robot = std::make_unique<SimRobot>(*world, *sensors, options);
-  }
+  WorldNavigation() : setup_("case_a", 3), world(setup_.world), robot(setup_.robot) {}
 
   Leg drive(const std::string& goal_id, double limit_s = 90.0) {
     Leg leg{goal_id, 0.0, false, {}};
@@ -78,9 +66,9 @@ class WorldNavigation : public ::testing::Test {
     }
   }
 
-  std::unique_ptr<sim::World> world;
-  std::unique_ptr<sim::Sensors> sensors;
-  std::unique_ptr<SimRobot> robot;
+  testing::WorldRobot setup_;
+  std::unique_ptr<sim::World>& world;
+  std::unique_ptr<SimRobot>& robot;
 };
 
 TEST_F(WorldNavigation, BottomSideAndItsBins) {

@@ -5,9 +5,7 @@
 
 #include <string>
 
-#include "bt/skills/sim_robot.h"
-#include "sim/sensors.h"
-#include "sim/world.h"
+#include "tests/e2e/world_robot.h"
 
 namespace evb::skills {
 namespace {
@@ -15,12 +13,9 @@ namespace {
 class ScenarioReach : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ScenarioReach, EveryPartHasACandidateBasePose) {
-  auto world = sim::World::load(GetParam(), EVB_SOURCE_ROOT, 1);
-  world->setArmPositions(world->scenario().look_at_table_rad);
-  sim::Sensors sensors(sim::SensorsOptions::kmrIiwaDefaults());
-  SimRobotOptions options;
-  options.source_root = EVB_SOURCE_ROOT;
-  SimRobot robot(*world, sensors, options);
+  testing::WorldRobot setup(GetParam(), 1, /*arm_at_look_at_table=*/true);
+  sim::World* world = setup.world.get();
+  SimRobot& robot = *setup.robot;
   for (const sim::PartState& part : world->partStates()) {
     Detection target;
     target.part_class = part.part_class;
