@@ -1,4 +1,4 @@
-// Placing a held part into its class's bin: a release pose above the bin (the part level and
+// Placing a held part into its class's bin: a release pose low inside the bin (the part level and
 // aligned with the bin), reached by an orientation-constrained motion so the part never flips.
 #pragma once
 

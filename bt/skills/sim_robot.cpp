@@ -688,7 +688,7 @@ struct SimRobot::Impl {
     return spots;
   }
 
-  // Place: a level release above the class's bin, vacuum off, check the part left the cup, and
+  // Place: a level release inside the class's bin, vacuum off, check the part left the cup, and
   // back to the viewing configuration for the drive.
   void startPlace(const std::string& bin_id) {
     beginArmActivity("place");
