@@ -218,14 +218,22 @@ GraspPlan GraspPlanner::plan(const GraspRequest& request) const {
   const auto points = candidatePoints(request.X_WO, request.part);
   TimingOptions dense_timing = options_.timing;
   dense_timing.max_blend_rad = std::min(dense_timing.max_blend_rad, 0.01);
+  // The failure reported is the one of the candidate that got farthest (approach, pre-grasp,
+  // retreat, safe pose, lift): it says more than the last candidate's first check.
+  int deepest_stage = -1;
+  const auto fail = [&](int stage, ArmFailure failure, std::string message) {
+    if (stage < deepest_stage) return;
+    deepest_stage = stage;
+    plan.failure = failure;
+    plan.message = std::move(message);
+  };
   for (std::size_t k = 0; k < points.size() && int(k) < options_.max_candidates; ++k) {
     Approach a;
     ArmFailure reason = ArmFailure::kNone;
     std::string message;
     if (!solveApproach(request.X_WO, points[k], request.q_start, request.part_body_id, a, reason,
                        message)) {
-      plan.failure = reason;
-      plan.message = "candidate " + std::to_string(k) + ": " + message;
+      fail(0, reason, "candidate " + std::to_string(k) + ": " + message);
       continue;
     }
     ArmPlanRequest free;
@@ -237,8 +245,8 @@ GraspPlan GraspPlanner::plan(const GraspRequest& request) const {
     const ArmPlanResult to_pregrasp = planner_.plan(free);
     plan.rrt_plan_time_s += to_pregrasp.total_time_s;
     if (!to_pregrasp.ok()) {
-      plan.failure = to_pregrasp.failure;
-      plan.message = "candidate " + std::to_string(k) + " to pre-grasp: " + to_pregrasp.message;
+      fail(1, to_pregrasp.failure,
+           "candidate " + std::to_string(k) + " to pre-grasp: " + to_pregrasp.message);
       continue;
     }
 
@@ -263,23 +271,29 @@ GraspPlan GraspPlanner::plan(const GraspRequest& request) const {
     up.contact_zone_m = options_.contact_zone_m;
     const ArmPlanResult retreat = planner_.planCartesian(up);
     if (!retreat.ok()) {
-      plan.failure = retreat.failure == ArmFailure::kNoIk ? ArmFailure::kNoIk
-                                                          : ArmFailure::kCartesianPathBlocked;
-      plan.message = "candidate " + std::to_string(k) + " retreat: " + retreat.message;
+      fail(2,
+           retreat.failure == ArmFailure::kNoIk ? ArmFailure::kNoIk
+                                                : ArmFailure::kCartesianPathBlocked,
+           "candidate " + std::to_string(k) + " retreat: " + retreat.message);
       continue;
     }
     const ArmConfig q_retreat = retreat.path.back();
-    Eigen::Isometry3d X_BE_safe = kin.toolPose(q_retreat);
-    X_BE_safe.translation() =
-        a.X_BE_grasp.translation() + Eigen::Vector3d(0, 0, options_.safe_lift_m);
+    // The safe pose straight above the grasp point; near the edge of the arm's reach (a part at
+    // the far side of the tray) a lower lift may be the only one with a collision-free IK.
     IkOptions ik;
     ik.seed = options_.seed;
-    const IkResult safe_ik = kin.solveIk(X_BE_safe, q_retreat, ik, [&](const ArmConfig& q) {
-      return model_.isValid(q, free_check);
-    });
+    IkResult safe_ik;
+    for (const double lift_fraction : {1.0, 0.6, 0.35}) {
+      Eigen::Isometry3d X_BE_safe = kin.toolPose(q_retreat);
+      X_BE_safe.translation() =
+          a.X_BE_grasp.translation() + Eigen::Vector3d(0, 0, lift_fraction * options_.safe_lift_m);
+      safe_ik = kin.solveIk(X_BE_safe, q_retreat, ik,
+                            [&](const ArmConfig& q) { return model_.isValid(q, free_check); });
+      if (safe_ik.ok) break;
+    }
     if (!safe_ik.ok) {
-      plan.failure = ArmFailure::kNoIk;
-      plan.message = "candidate " + std::to_string(k) + ": no collision-free safe pose";
+      fail(3, ArmFailure::kNoIk,
+           "candidate " + std::to_string(k) + ": no collision-free safe pose");
       continue;
     }
     ArmPlanRequest lift;
@@ -295,8 +309,8 @@ GraspPlan GraspPlanner::plan(const GraspRequest& request) const {
     lift.orientation = constraint;
     const ArmPlanResult to_safe = planner_.plan(lift);
     if (!to_safe.ok()) {
-      plan.failure = to_safe.failure;
-      plan.message = "candidate " + std::to_string(k) + " to safe pose: " + to_safe.message;
+      fail(4, to_safe.failure,
+           "candidate " + std::to_string(k) + " to safe pose: " + to_safe.message);
       continue;
     }
 
