@@ -13,6 +13,7 @@ add_library(evb_perception STATIC
   object_model.cpp
   simulated_operator.cpp
   tracker.cpp
+  tray_map.cpp
 )
 evb_warnings(evb_perception)
 # ViSP 3.5's headers do not compile as C++20 (template-id constructors in vpArray2D): this library

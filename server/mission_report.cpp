@@ -60,6 +60,9 @@ std::string toJson(const MissionReport& report, int indent) {
     t["operator_time_s"] = trial.operator_time_s;
     t["operator_requests"] = trial.operator_requests;
     t["operator_rejections"] = trial.operator_rejections;
+    t["operator_faults"] = trial.operator_faults;
+    t["operator_faults_accepted"] = trial.operator_faults_accepted;
+    t["searches_ended_by_depth"] = trial.searches_ended_by_depth;
     t["classes"] = nlohmann::ordered_json::object();
     for (const auto& [name, result] : trial.classes) {
       t["classes"][name] = {
@@ -135,13 +138,15 @@ std::string formatResultsTable(const MissionReport& report) {
   add(std::snprintf(line, sizeof line, "%-16s %8d %8d %8.1f%% %7.2f +- %4.2f\n", "total",
                     placed_all, total_all, total_all > 0 ? 100.0 * placed_all / total_all : 0.0,
                     sim.mean, sim.std));
-  add(std::snprintf(line, sizeof line, "\n%6s %12s %14s %12s %10s %10s\n", "seed", "sim (min)",
-                    "operator (min)", "wall (s)", "requests", "rejected"));
+  add(std::snprintf(line, sizeof line, "\n%6s %12s %14s %12s %10s %10s %8s %10s\n", "seed",
+                    "sim (min)", "operator (min)", "wall (s)", "requests", "rejected", "faults",
+                    "let pass"));
   for (const TrialResult& trial : report.trials) {
-    add(std::snprintf(line, sizeof line, "%6llu %12.2f %14.2f %12.1f %10d %10d\n",
+    add(std::snprintf(line, sizeof line, "%6llu %12.2f %14.2f %12.1f %10d %10d %8d %10d\n",
                       static_cast<unsigned long long>(trial.seed), trial.sim_time_s / 60.0,
                       trial.operator_time_s / 60.0, trial.wall_time_s, trial.operator_requests,
-                      trial.operator_rejections));
+                      trial.operator_rejections, trial.operator_faults,
+                      trial.operator_faults_accepted));
   }
   return out;
 }

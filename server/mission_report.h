@@ -34,7 +34,10 @@ struct TrialResult {
   double wall_time_s = 0.0;
   double operator_time_s = 0.0;
   int operator_requests = 0;
-  int operator_rejections = 0;  // answers the quality gate rejected (asked again)
+  int operator_rejections = 0;       // answers the quality gate rejected (asked again)
+  int operator_faults = 0;           // wrong answers the simulated operator gave
+  int operator_faults_accepted = 0;  // of those, let through by the quality gate
+  int searches_ended_by_depth = 0;   // searches ended by the depth image, without the operator
   std::map<std::string, ClassResult> classes;
   std::vector<PartResult> parts;
 };

@@ -382,6 +382,9 @@ struct Run::Impl : bt::StatusObserver {
     trial.operator_time_s = robot->operatorTimeS();
     trial.operator_requests = robot->operatorRequests();
     trial.operator_rejections = robot->operatorRejections();
+    trial.operator_faults = robot->operatorFaults();
+    trial.operator_faults_accepted = robot->operatorFaultsAccepted();
+    trial.searches_ended_by_depth = robot->searchesEndedByDepth();
     const std::vector<sim::PartState> parts = world->partStates();
     const std::vector<sim::PartScore> scores =
         sim::scoreParts(world->scenario(), world->catalog(), parts);

@@ -67,6 +67,8 @@ class Robot {
   virtual bool isReachableFrom(const Detection& target, const sim::Pose2& base) = 0;
   /// The vacuum sensor: a part is held.
   virtual bool isHolding() const = 0;
+  /// The bin for the part held (of the class the robot grasped), nullopt when nothing is held.
+  virtual std::optional<std::string> binOfHeldPart() const = 0;
 
   // Perception (DetectObject): with `refine`, re-track a known part from the current pose
   // without the operator; otherwise ask the operator to initialise the tracker.

@@ -15,6 +15,7 @@
 #include "perception/object_model.h"
 #include "perception/simulated_operator.h"
 #include "perception/tracker.h"
+#include "perception/tray_map.h"
 #include "planning/arm_planner.h"
 #include "planning/collision_model.h"
 #include "planning/grasp_planner.h"
@@ -77,8 +78,16 @@ struct SimRobot::Impl {
         tracker(perception::defaultModelsDir(options.source_root)),
         simulated_operator(options.seed * 7919 + 17, operatorConfig(options)),
         navigator(buildMap(world_in, world_in.scenario()), navigatorConfig(options)),
-        obstacle_scheduler(world_in.scenario().obstacle_policy, options.seed * 104729 + 3) {
+        obstacle_scheduler(world_in.scenario().obstacle_policy, options.seed * 104729 + 3),
+        tray_map(trayFloor(world_in.scenario().tray)) {
     navigator.initializePose(scenario.start_pose);
+    for (const sim::PartClass part_class : sim::kAllPartClasses) {
+      all_models.push_back(&tracker.model(part_class));
+    }
+  }
+
+  static perception::TrayFloor trayFloor(const sim::TraySpec& tray) {
+    return {tray.center_m, 2.0 * tray.innerHalfSize(), tray.floor_top_z_m};
   }
 
   static planning::GraspOptions graspOptions(const SimRobotOptions& options) {
@@ -149,6 +158,18 @@ struct SimRobot::Impl {
       if (nav.status == planning::NavStatus::kSucceeded) {
         navigating = false;
         nav_progress = Progress::succeeded();
+        if (logger()->should_log(spdlog::level::debug)) {
+          // The true pose is for the log only: how far from the goal the base really stopped.
+          const sim::Pose2 goal = navigator.goal(), here = navigator.estimate(),
+                           truth = world.trueBasePose();
+          logger()->debug(
+              "t={:.1f}s: arrived, estimate off the goal by {:.3f} m / {:.2f} deg, truth by "
+              "{:.3f} m / {:.2f} deg",
+              now(), std::hypot(here.x - goal.x, here.y - goal.y),
+              std::abs(planning::wrapAngle(here.yaw - goal.yaw)) * 180.0 / M_PI,
+              std::hypot(truth.x - goal.x, truth.y - goal.y),
+              std::abs(planning::wrapAngle(truth.yaw - goal.yaw)) * 180.0 / M_PI);
+        }
       } else if (nav.status == planning::NavStatus::kFailed) {
         navigating = false;
         nav_progress = Progress::failed(nav.reason.empty() ? "navigation failed" : nav.reason);
@@ -288,13 +309,78 @@ struct SimRobot::Impl {
     return {};
   }
 
-  void openRequest(sim::PartClass part_class, std::optional<std::string> rejection) {
+  void captureRequestFrame() {
     const Eigen::Isometry3d X_WC = world.framePose("camera_optical_frame");
     sensors.sync(world.sceneGeometry());
     request_body_ids.clear();
     sensors.renderRgbd(X_WC, now(), request_frame, &request_body_ids);
     request_frame.frame_number = ++frame_counter;
     last_frame_valid = true;
+  }
+
+  // A new search at a view point: the frame goes into the tray map first, and the operator is
+  // asked only when the map shows something in view that may be a part of the class.
+  void startSearch(sim::PartClass part_class) {
+    captureRequestFrame();
+    const Eigen::Isometry3d X_WC = estimatedCameraPose();
+    tray_map.integrate(request_frame.depth_m, request_frame.intrinsics, X_WC);
+    if (logger()->should_log(spdlog::level::debug)) {
+      for (const perception::TrayBlob& b : tray_map.blobs()) {
+        if (!perception::blobInView(b, scenario.tray.floor_top_z_m, X_WC, request_frame.intrinsics,
+                                    -10.0)) {
+          continue;
+        }
+        logger()->debug(
+            "t={:.1f}s: in view: blob at ({:.3f}, {:.3f}) {:.3f} x {:.3f} (at most {:.3f} x "
+            "{:.3f}), top {:.4f} m; may hold {}: {}",
+            now(), b.center_W.x(), b.center_W.y(), b.length_m, b.width_m, b.max_length_m,
+            b.max_width_m, b.top_height_m, sim::toString(part_class),
+            perception::blobMayHold(b, tracker.model(part_class), all_models));
+      }
+    }
+    if (!tray_map_distrusted.count(part_class) && !mayBeInView(part_class, X_WC)) {
+      const std::string view_point = nearestViewPoint();
+      exhausted_view_points.insert({view_point, part_class});
+      ++depth_skips;
+      finishDetection(Progress::failed(
+          "not_detected: no " + std::string(sim::toString(part_class)) + " in view (near " +
+          view_point + "; the depth image shows nothing of its size and height)"));
+      return;
+    }
+    openRequest(part_class, std::nullopt, /*capture=*/false);
+  }
+
+  // Whether the tray map shows, whole in the view of a camera at X_WC, something that may be a
+  // part of the class. The operator must see every init point 4 px inside the image, but a
+  // missed part costs a whole new search and a wrong question only the operator's answer, so a
+  // blob whose extent is known may reach a little past that. A blob of unknown extent must keep
+  // clear of the edge: there the image cut it.
+  bool mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC) const {
+    constexpr double kKnownExtentMarginPx = -6.0, kUnknownExtentMarginPx = 6.0;
+    const perception::ObjectModel& model = tracker.model(part_class);
+    const auto init_heights = perception::initPointHeights(model);
+    for (const perception::TrayBlob& blob : tray_map.blobs()) {
+      const double margin_px =
+          std::isinf(blob.max_length_m) ? kUnknownExtentMarginPx : kKnownExtentMarginPx;
+      if (perception::blobMayHold(blob, model, all_models) &&
+          perception::blobInView(blob, scenario.tray.floor_top_z_m, X_WC,
+                                 sensors.camera().options().intrinsics, margin_px,
+                                 init_heights.first, init_heights.second)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  // The camera at a view point, with the arm in the viewing configuration.
+  Eigen::Isometry3d viewPointCamera(const sim::Pose2& view_pose) const {
+    return planning::toIsometry(view_pose) *
+           kinematics.cameraPose(toArmConfig(scenario.look_at_table_rad));
+  }
+
+  void openRequest(sim::PartClass part_class, std::optional<std::string> rejection,
+                   bool capture = true) {
+    if (capture) captureRequestFrame();
     const perception::ObjectModel& model = tracker.model(part_class);
     request = OperatorRequestInfo{};
     request.request_id = ++request_counter;
@@ -388,9 +474,11 @@ struct SimRobot::Impl {
     std::vector<Visible> candidates = visibleParts(part_class);
     if (candidates.empty()) {
       // The operator sees no part of the class from here: this view point is done for it.
-      exhausted_view_points.insert({nearestViewPoint(), part_class});
+      const std::string view_point = nearestViewPoint();
+      exhausted_view_points.insert({view_point, part_class});
       finishDetection(Progress::failed("not_detected: no " +
-                                       std::string(sim::toString(part_class)) + " in view"));
+                                       std::string(sim::toString(part_class)) + " in view (near " +
+                                       view_point + ")"));
       return;
     }
     // A person picks the part nearest to the robot (the shortest trip).
@@ -413,6 +501,10 @@ struct SimRobot::Impl {
     std::vector<ClickPoint> clicks;
     for (const perception::ImagePoint& p : answer.points) clicks.push_back({p.u, p.v});
     const OperatorTracking outcome = trackClicks(clicks, /*with_overlay=*/false);
+    if (answer.fault != perception::OperatorFault::kNone) {
+      ++operator_faults;
+      if (outcome.accepted) ++operator_faults_accepted;
+    }
     if (outcome.accepted) {
       accept();
     } else if (detect_progress.isRunning()) {
@@ -464,7 +556,7 @@ struct SimRobot::Impl {
     detection.part_class = request.part_class;
     detection.X_WO = last_tracking->X_WO;
     detection.part_id = identifyPart(detection);
-    last_seen_view_point[detection.part_class] = nearestViewPoint();
+    logger()->debug("t={:.1f}s: detected {} near {}", now(), detection.part_id, nearestViewPoint());
     if (!detection.part_id.empty()) {
       PartLog& log = part_logs[detection.part_id];
       ++log.detections;
@@ -648,6 +740,7 @@ struct SimRobot::Impl {
         return std::nullopt;
       }
       carrying_part_id = *held;
+      tray_map.clearPart(target.X_WO, tracker.model(target.part_class), 0.02);
       carrying_class = target.part_class;
       carrying_X_EO = X_EO;
       collision.attachPart(part_geometries.at(target.part_class).shapes_O, X_EO, bodyIdOf(*held));
@@ -794,12 +887,19 @@ struct SimRobot::Impl {
   std::optional<OperatorTracking> last_tracking;
   int operator_answers = 0;
   std::set<std::pair<std::string, sim::PartClass>> exhausted_view_points;
-  std::map<sim::PartClass, std::string> last_seen_view_point;  // where the class was last found
+  // What the robot's own depth images showed of the tray, and the classes it no longer trusts
+  // them for (every view point was searched in vain).
+  perception::TrayMap tray_map;
+  std::vector<const perception::ObjectModel*> all_models;
+  std::set<sim::PartClass> tray_map_distrusted;
+  int depth_skips = 0;
 
   std::map<std::string, PartLog> part_logs;
   double operator_time_s = 0.0;
   int operator_requests = 0;
   int operator_rejections = 0;
+  int operator_faults = 0;           // wrong answers the simulated operator gave
+  int operator_faults_accepted = 0;  // of those, the ones the quality gate let through
 };
 
 SimRobot::SimRobot(sim::World& world, sim::Sensors& sensors, SimRobotOptions options)
@@ -812,30 +912,39 @@ void SimRobot::update(double dt_s) { impl_->update(dt_s); }
 sim::Pose2 SimRobot::estimatedBasePose() const { return impl_->navigator.estimate(); }
 
 std::vector<NamedPose> SimRobot::viewPoints(std::optional<sim::PartClass> for_class) const {
-  std::vector<NamedPose> poses;
-  // Parts of a class lie together: look first where the class was last found.
-  if (for_class) {
-    const auto seen = impl_->last_seen_view_point.find(*for_class);
-    if (seen != impl_->last_seen_view_point.end() &&
-        !impl_->exhausted_view_points.count({seen->second, *for_class})) {
-      if (const auto view = impl_->scenario.view_points.find(seen->second);
-          view != impl_->scenario.view_points.end()) {
-        return {{seen->second, view->second.pose}};
-      }
+  Impl& impl = *impl_;
+  std::vector<NamedPose> open;
+  for (const auto& [id, view] : impl.scenario.view_points) {
+    if (for_class && impl.exhausted_view_points.count({id, *for_class})) continue;
+    open.push_back({id, view.pose});
+  }
+  if (!for_class) return open;
+  // Every view point was searched in vain: start over (parts may have fallen back in view), and
+  // ask the operator everywhere, whatever the depth images showed.
+  if (open.empty()) {
+    for (const auto& [id, view] : impl.scenario.view_points) {
+      impl.exhausted_view_points.erase({id, *for_class});
+      open.push_back({id, view.pose});
+    }
+    impl.tray_map_distrusted.insert(*for_class);
+    return open;
+  }
+  if (impl.tray_map_distrusted.count(*for_class)) return open;
+  // First where the tray map shows something that may be a part of the class, whole in view;
+  // then where it has never seen the floor; then the rest.
+  std::vector<NamedPose> showing, unseen;
+  const sim::CameraIntrinsics intrinsics = impl.sensors.camera().options().intrinsics;
+  for (const NamedPose& view : open) {
+    const Eigen::Isometry3d X_WC = impl.viewPointCamera(view.pose);
+    if (impl.mayBeInView(*for_class, X_WC)) {
+      showing.push_back(view);
+    } else if (impl.tray_map.unobservedAreaInView(X_WC, intrinsics, 20.0) >= 0.01) {
+      unseen.push_back(view);
     }
   }
-  for (const auto& [id, view] : impl_->scenario.view_points) {
-    if (for_class && impl_->exhausted_view_points.count({id, *for_class})) continue;
-    poses.push_back({id, view.pose});
-  }
-  // Every view point was searched in vain: start over (parts may have fallen back in view).
-  if (poses.empty() && for_class) {
-    for (const auto& [id, view] : impl_->scenario.view_points) {
-      impl_->exhausted_view_points.erase({id, *for_class});
-      poses.push_back({id, view.pose});
-    }
-  }
-  return poses;
+  if (!showing.empty()) return showing;
+  if (!unseen.empty()) return unseen;
+  return open;
 }
 
 std::vector<NamedPose> SimRobot::candidateBasePoses() const {
@@ -895,6 +1004,14 @@ void SimRobot::cancelArm() {
 
 bool SimRobot::isHolding() const { return impl_->world.isHolding(); }
 
+std::optional<std::string> SimRobot::binOfHeldPart() const {
+  if (!impl_->world.isHolding()) return std::nullopt;
+  for (const sim::BinSpec& bin : impl_->scenario.bins) {
+    if (bin.part_class == impl_->carrying_class) return bin.id;
+  }
+  return std::nullopt;
+}
+
 void SimRobot::startDetection(sim::PartClass part_class, const std::optional<Detection>& prior) {
   impl_->detect_progress = Progress::running();
   impl_->last_tracking.reset();
@@ -903,7 +1020,7 @@ void SimRobot::startDetection(sim::PartClass part_class, const std::optional<Det
     impl_->refineDetection(*prior);
     return;
   }
-  impl_->openRequest(part_class, std::nullopt);
+  impl_->startSearch(part_class);
 }
 
 Progress SimRobot::detectionProgress() { return impl_->detect_progress; }
@@ -970,6 +1087,9 @@ double SimRobot::operatorTimeS() const { return impl_->operator_time_s; }
 int SimRobot::operatorRequests() const { return impl_->operator_requests; }
 
 int SimRobot::operatorRejections() const { return impl_->operator_rejections; }
+int SimRobot::operatorFaults() const { return impl_->operator_faults; }
+int SimRobot::operatorFaultsAccepted() const { return impl_->operator_faults_accepted; }
+int SimRobot::searchesEndedByDepth() const { return impl_->depth_skips; }
 
 const std::map<std::string, PartLog>& SimRobot::partLogs() const { return impl_->part_logs; }
 

@@ -113,6 +113,7 @@ class SimRobot final : public Robot {
   bool isReachable(const Detection& target) override;
   bool isReachableFrom(const Detection& target, const sim::Pose2& base) override;
   bool isHolding() const override;
+  std::optional<std::string> binOfHeldPart() const override;
   void startDetection(sim::PartClass part_class, const std::optional<Detection>& prior) override;
   Progress detectionProgress() override;
   Detection detection() const override;
@@ -142,6 +143,13 @@ class SimRobot final : public Robot {
   double operatorTimeS() const;
   int operatorRequests() const;
   int operatorRejections() const;
+  /// Wrong answers the simulated operator gave (faults injected), and how many of them the
+  /// tracker's quality gate accepted: 0 when every wrong answer was caught and asked again.
+  int operatorFaults() const;
+  int operatorFaultsAccepted() const;
+  /// Searches the robot's depth image ended without asking the operator (nothing in view of the
+  /// class's size and height).
+  int searchesEndedByDepth() const;
   const std::map<std::string, PartLog>& partLogs() const;
   /// Attempts of parts the robot could not name are counted here per class.
   std::string currentActivity() const;

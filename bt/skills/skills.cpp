@@ -305,6 +305,29 @@ class Place : public SkillAction {
   void onHalted() override { robot().cancelArm(); }
 };
 
+/// IsHoldingPart: the vacuum sensor reads a part; writes the bin of its class. A part still
+/// held when a cycle starts (its drive to the bin failed) is put away before the next search.
+class IsHoldingPart : public bt::ConditionNode {
+ public:
+  IsHoldingPart(const std::string& name, const bt::NodeConfig& config, Robot* robot)
+      : ConditionNode(name, config), robot_(robot) {}
+  static PortsList providedPorts() {
+    return {bt::OutputPort<std::string>("bin_id", "the bin of the held part's class")};
+  }
+
+ protected:
+  NodeStatus tick() override {
+    if (robot_ == nullptr) return fail(*this, "no robot is attached to this tree");
+    const std::optional<std::string> bin = robot_->binOfHeldPart();
+    if (!bin) return NodeStatus::kFailure;
+    setOutput("bin_id", *bin);
+    return NodeStatus::kSuccess;
+  }
+
+ private:
+  Robot* robot_;
+};
+
 /// GiveUpPart: records that a part is given up after its attempts, so the run goes on.
 class GiveUpPart : public bt::SyncActionNode {
  public:
@@ -345,6 +368,7 @@ void registerSkills(bt::Factory& factory, Robot* robot) {
   factory.registerNodeType<Grasp>("Grasp", robot);
   factory.registerNodeType<Place>("Place", robot);
   factory.registerNodeType<GiveUpPart>("GiveUpPart", robot);
+  factory.registerNodeType<IsHoldingPart>("IsHoldingPart", robot);
 }
 
 }  // namespace evb::skills

@@ -9,10 +9,11 @@
 namespace evb::server {
 namespace {
 
-TrialResult runMini(std::uint64_t seed) {
+TrialResult runMini(std::uint64_t seed, double operator_faults = 0.0) {
   RunConfig config;
   config.scenario = "mini";
   config.seed = seed;
+  config.operator_fault_probability = operator_faults;
   config.operator_mode = OperatorMode::kAuto;
   config.source_root = EVB_SOURCE_ROOT;
   Run run("e2e", config);
@@ -38,6 +39,19 @@ TEST(MiniMission, EveryPartEndsInItsOwnBin) {
   EXPECT_GE(trial.operator_requests, 4);
   EXPECT_GE(trial.operator_time_s, 8.0 * trial.operator_requests - 1e-6);
   EXPECT_LT(trial.sim_time_s, 15 * 60.0);
+  EXPECT_EQ(trial.operator_faults, 0);
+}
+
+// Half of the simulated operator's answers are wrong (points swapped, on another part, one left
+// out, off the corners): the quality gate must reject each one and the request be asked again.
+TEST(MiniMission, EveryWrongAnswerIsCaughtAndAskedAgain) {
+  const TrialResult trial = runMini(2, 0.5);
+  EXPECT_GE(trial.operator_faults, 2);
+  EXPECT_EQ(trial.operator_faults_accepted, 0);
+  EXPECT_GE(trial.operator_rejections, trial.operator_faults);
+  for (const PartResult& part : trial.parts) {
+    EXPECT_EQ(part.outcome, "placed") << part.id << " after " << part.attempts << " attempts";
+  }
 }
 
 }  // namespace

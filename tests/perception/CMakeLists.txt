@@ -1,5 +1,5 @@
 evb_add_test_suite(evb_perception_tests unit
-  SOURCES tracker_test.cpp object_model_test.cpp simulated_operator_test.cpp
+  SOURCES tracker_test.cpp object_model_test.cpp simulated_operator_test.cpp tray_map_test.cpp
   LIBS evb_perception nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 
 # The perception benchmark alone (also registered in evb_bench for `evbsort bench`); not a test.

@@ -1,0 +1,71 @@
+// Searching in the real case-A world: the robot's own depth images decide where it looks for a
+// class and whether the operator is asked at all.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "tests/e2e/world_robot.h"
+
+namespace evb::skills {
+namespace {
+
+sim::Pose2 viewPose(const sim::World& world, const std::string& id) {
+  return world.scenario().view_points.at(id).pose;
+}
+
+std::set<std::string> ids(const std::vector<NamedPose>& poses) {
+  std::set<std::string> out;
+  for (const NamedPose& pose : poses) out.insert(pose.id);
+  return out;
+}
+
+TEST(WorldSearch, TheOperatorIsAskedOnlyWhereTheDepthImageShowsSomethingOfTheClass) {
+  testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
+  SimRobot& robot = *setup.robot;
+  // Beside the five plates A: no bracket lies on this side of the tray.
+  robot.teleportBase(viewPose(*setup.world, "bottom_view_2"));
+  setup.step(0.5);
+
+  robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
+  const Progress bracket = robot.detectionProgress();
+  EXPECT_EQ(bracket.state, Progress::State::kFailed);
+  EXPECT_NE(bracket.reason.find("depth image shows nothing"), std::string::npos) << bracket.reason;
+  EXPECT_EQ(robot.operatorRequests(), 0);
+  EXPECT_FALSE(robot.operatorRequest().has_value());
+
+  robot.startDetection(sim::PartClass::kCoverPlateA, std::nullopt);
+  EXPECT_TRUE(robot.detectionProgress().isRunning()) << robot.detectionProgress().reason;
+  ASSERT_TRUE(robot.operatorRequest().has_value());
+  EXPECT_EQ(robot.operatorRequest()->part_class, sim::PartClass::kCoverPlateA);
+  EXPECT_EQ(robot.operatorRequests(), 1);
+  robot.cancelDetection();
+}
+
+TEST(WorldSearch, ViewPointsGoFirstWhereTheDepthImagesShowedTheClass) {
+  testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
+  SimRobot& robot = *setup.robot;
+  // Before any look, every view point is worth a look.
+  EXPECT_EQ(robot.viewPoints(sim::PartClass::kBatteryModule).size(),
+            setup.world->scenario().view_points.size());
+
+  // One look from the top side, beside modules 5 and 6 (the search for brackets there
+  // goes to the operator; it is cancelled).
+  robot.teleportBase(viewPose(*setup.world, "top_view_3"));
+  setup.step(0.5);
+  robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
+  robot.cancelDetection();
+
+  const std::set<std::string> for_modules = ids(robot.viewPoints(sim::PartClass::kBatteryModule));
+  EXPECT_TRUE(for_modules.count("top_view_3")) << "top_view_3 shows two modules whole";
+  for (const std::string& id : for_modules) {
+    EXPECT_EQ(id.rfind("top_", 0), 0U) << id << " was never seen to show a module";
+  }
+  // Plates A were not seen: the robot goes where it has not looked yet, the bottom side.
+  const std::set<std::string> for_plates = ids(robot.viewPoints(sim::PartClass::kCoverPlateA));
+  EXPECT_FALSE(for_plates.empty());
+  EXPECT_FALSE(for_plates.count("top_view_3"));
+}
+
+}  // namespace
+}  // namespace evb::skills
