@@ -89,6 +89,20 @@ NavUpdate Navigator::finish(NavStatus status, const std::string& reason, double 
   return out;
 }
 
+NavUpdate Navigator::beginEscape(double time_s, const sim::Pose2& est, double dt) {
+  ++escapes_;
+  ++stats_.escapes;
+  // Marks the lasers no longer see may be what holds the base: keep only the near ones.
+  costmap_.clearObstaclesFartherThan(est.x, est.y, config_.escape_keep_radius_m);
+  phase_ = Phase::kEscape;
+  escape_until_s_ = time_s + config_.escape_time_s;
+  progress_time_s_ = time_s;
+  NavUpdate out;
+  out.status = NavStatus::kRunning;
+  out.cmd_vel = tracker_.stop(dt);
+  return out;
+}
+
 bool Navigator::plan(double time_s) {
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Pose2 start = amcl_.estimate();
@@ -254,6 +268,13 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
         return finish(NavStatus::kFailed, why, dt);
       }
       PlanResult s = astar_.plan(static_costmap_, est, goal_);
+      if (!s.ok && s.reason != "goal_in_collision" && escapes_ < config_.max_escapes) {
+        // No way from this very pose, e.g. no room to turn beside a bin after dodging an
+        // obstacle: back away into room first, then plan again.
+        logger()->debug("no path to ({:.2f}, {:.2f}) from here ({}): backing away first", goal_.x,
+                        goal_.y, s.reason);
+        return beginEscape(time_s, est, dt);
+      }
       if (!s.ok)
         return finish(NavStatus::kFailed, s.reason == "goal_in_collision" ? s.reason : "no_path",
                       dt);
@@ -273,6 +294,11 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
       blocked_since_s_ = -1.0;
       reason_.clear();
     } else {
+      if (time_s - blocked_since_s_ >= config_.forget_far_marks_after_s) {
+        // Marks where no beam reaches (behind a KR500) outlive the obstacle that left them. Forget
+        // the far ones: before the next replan the lasers mark again whatever they still see.
+        costmap_.clearObstaclesFartherThan(est.x, est.y, config_.escape_keep_radius_m);
+      }
       out.status = NavStatus::kRunning;
       out.cmd_vel = tracker_.stop(dt);
       return out;
@@ -304,18 +330,9 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
     progress_time_s_ = time_s;
   } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5 &&
              escapes_ < config_.max_escapes) {
-    ++escapes_;
-    ++stats_.escapes;
     logger()->debug("no progress towards ({:.2f}, {:.2f}): backing away from the nearest obstacle",
                     goal_.x, goal_.y);
-    // Marks the lasers no longer see may be what holds the base: keep only the near ones.
-    costmap_.clearObstaclesFartherThan(est.x, est.y, 1.5);
-    phase_ = Phase::kEscape;
-    escape_until_s_ = time_s + config_.escape_time_s;
-    progress_time_s_ = time_s;
-    out.status = NavStatus::kRunning;
-    out.cmd_vel = tracker_.stop(dt);
-    return out;
+    return beginEscape(time_s, est, dt);
   } else if (time_s - progress_time_s_ >= config_.no_progress_timeout_s && d_goal > 0.5) {
     failure_detail_ = "no progress along the band";
     if (logger()->should_log(spdlog::level::debug)) {

@@ -36,9 +36,12 @@ struct NavigatorConfig {
   double safety_horizon_s = 0.8;        // the command is rolled out this long against the costmap
   double safety_padding_m = 0.036;      // footprint padding of that check (planning uses more)
   double recovery_keep_radius_m = 5.0;  // a failed plan forgets laser marks farther than this
-  double stuck_replan_s = 1.0;          // held by the safety check this long: plan again from here
-  int max_escapes = 2;                  // no progress: back away from the nearest obstacle ...
-  double escape_time_s = 3.0;           // ... for this long, this many times per goal, then fail
+  double forget_far_marks_after_s = 10.0;  // blocked this long: forget marks beyond ...
+  double escape_keep_radius_m = 1.5;       // ... this (also what an escape keeps)
+  double stuck_replan_s = 1.0;  // held by the safety check this long: plan again from here
+  int max_escapes =
+      2;  // no progress, or no path from here: back away from the nearest obstacle ...
+  double escape_time_s = 3.0;  // ... for this long, this many times per goal, then fail
   double escape_speed_mps = 0.15;
 };
 
@@ -99,6 +102,8 @@ class Navigator {
   enum class Phase { kIdle, kPlan, kTrack, kBlocked, kEscape, kDone };
   NavUpdate finish(NavStatus status, const std::string& reason, double dt);
   bool plan(double time_s);
+  /// Starts backing away along the costmap's clearance gradient (counts one escape).
+  NavUpdate beginEscape(double time_s, const sim::Pose2& est, double dt);
   /// Scales the command down (to a stop if needed) until its rollout keeps the footprint free.
   BaseTwist safeCommand(const BaseTwist& cmd, const sim::Pose2& est, double dt,
                         const BaseTwist& prev);

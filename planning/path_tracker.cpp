@@ -49,10 +49,14 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   out.distance_to_goal_m = (g - p).norm();
   out.yaw_error_rad = wrapAngle(goal.yaw - robot.yaw);
   const double speed_now = std::hypot(last_.vx, last_.vy);
+  // Inside the tolerance the final-approach law goes on until the base has slowed to the settle
+  // speed: braking at the tolerance's edge would leave every stop ~5 cm short of the goal, which
+  // at a view point shifts the camera's view by as much.
   if (out.distance_to_goal_m <= config_.xy_tolerance_m &&
-      std::abs(out.yaw_error_rad) <= config_.yaw_tolerance_rad) {
+      std::abs(out.yaw_error_rad) <= config_.yaw_tolerance_rad &&
+      speed_now <= config_.settle_speed_mps) {
     out.cmd = stop(dt_s);
-    out.goal_reached = speed_now <= config_.settle_speed_mps;
+    out.goal_reached = true;
     return out;
   }
 

@@ -90,5 +90,14 @@ TEST_F(WorldNavigation, LeavesAPoseWedgedAgainstABin) {
   driveRoute({"bottom_view_1", "place_cover_plate_a", "bottom_view_1"});
 }
 
+// Near where case B seed 6 was left after dodging an obstacle with a plate A in the cup: beside
+// the plate A bin, its place pose a turn away and no room to turn. A* finds no way whose poses
+// all fit from this very pose ("no_feasible_yaw"), and the goal used to fail at once, every time.
+// The base must back into room first.
+TEST_F(WorldNavigation, BacksIntoRoomWhereNoPathStartsFromThePose) {
+  robot->teleportBase({-0.89, -2.85, -0.10});
+  driveRoute({"place_cover_plate_a"});
+}
+
 }  // namespace
 }  // namespace evb::skills
