@@ -324,8 +324,9 @@ struct SimRobot::Impl {
     captureRequestFrame();
     const Eigen::Isometry3d X_WC = estimatedCameraPose();
     tray_map.integrate(request_frame.depth_m, request_frame.intrinsics, X_WC);
+    const std::vector<perception::TrayBlob> blobs = tray_map.blobs();
     if (logger()->should_log(spdlog::level::debug)) {
-      for (const perception::TrayBlob& b : tray_map.blobs()) {
+      for (const perception::TrayBlob& b : blobs) {
         if (!perception::blobInView(b, scenario.tray.floor_top_z_m, X_WC, request_frame.intrinsics,
                                     -10.0)) {
           continue;
@@ -338,7 +339,7 @@ struct SimRobot::Impl {
             perception::blobMayHold(b, tracker.model(part_class), all_models));
       }
     }
-    if (!tray_map_distrusted.count(part_class) && !mayBeInView(part_class, X_WC)) {
+    if (!tray_map_distrusted.count(part_class) && !mayBeInView(part_class, X_WC, blobs)) {
       const std::string view_point = nearestViewPoint();
       exhausted_view_points.insert({view_point, part_class});
       ++depth_skips;
@@ -355,11 +356,12 @@ struct SimRobot::Impl {
   // missed part costs a whole new search and a wrong question only the operator's answer, so a
   // blob whose extent is known may reach a little past that. A blob of unknown extent must keep
   // clear of the edge: there the image cut it.
-  bool mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC) const {
+  bool mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC,
+                   const std::vector<perception::TrayBlob>& blobs) const {
     constexpr double kKnownExtentMarginPx = -6.0, kUnknownExtentMarginPx = 6.0;
     const perception::ObjectModel& model = tracker.model(part_class);
     const auto init_heights = perception::initPointHeights(model);
-    for (const perception::TrayBlob& blob : tray_map.blobs()) {
+    for (const perception::TrayBlob& blob : blobs) {
       const double margin_px =
           std::isinf(blob.max_length_m) ? kUnknownExtentMarginPx : kKnownExtentMarginPx;
       if (perception::blobMayHold(blob, model, all_models) &&
@@ -934,9 +936,10 @@ std::vector<NamedPose> SimRobot::viewPoints(std::optional<sim::PartClass> for_cl
   // then where it has never seen the floor; then the rest.
   std::vector<NamedPose> showing, unseen;
   const sim::CameraIntrinsics intrinsics = impl.sensors.camera().options().intrinsics;
+  const std::vector<perception::TrayBlob> blobs = impl.tray_map.blobs();
   for (const NamedPose& view : open) {
     const Eigen::Isometry3d X_WC = impl.viewPointCamera(view.pose);
-    if (impl.mayBeInView(*for_class, X_WC)) {
+    if (impl.mayBeInView(*for_class, X_WC, blobs)) {
       showing.push_back(view);
     } else if (impl.tray_map.unobservedAreaInView(X_WC, intrinsics, 20.0) >= 0.01) {
       unseen.push_back(view);
