@@ -59,6 +59,7 @@ void Navigator::start(const sim::Pose2& goal) {
   lost_since_s_ = -1.0;
   first_plan_ = true;
   escapes_ = 0;
+  within_tolerance_since_s_ = -1.0;
   failure_detail_.clear();
   last_plan_reason_.clear();
   stats_ = {};
@@ -228,10 +229,22 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
   const double d_goal = std::hypot(goal_.x - est.x, goal_.y - est.y);
   const double yaw_err = std::abs(wrapAngle(goal_.yaw - est.yaw));
   const BaseTwist& last = tracker_.lastCommand();
-  if (d_goal <= config_.xy_tolerance_m && yaw_err <= config_.yaw_tolerance_rad &&
-      std::hypot(last.vx, last.vy) <= config_.tracker.settle_speed_mps &&
+  const bool within_tolerance =
+      d_goal <= config_.xy_tolerance_m && yaw_err <= config_.yaw_tolerance_rad;
+  if (within_tolerance && std::hypot(last.vx, last.vy) <= config_.tracker.settle_speed_mps &&
       std::abs(last.wz) <= 0.05) {
     return finish(NavStatus::kSucceeded, "", dt);
+  }
+  // Inside the tolerance the tracker keeps closing in until the base settles; if something keeps
+  // it from getting closer, stop where it is after a while (it is within tolerance).
+  if (!within_tolerance) {
+    within_tolerance_since_s_ = -1.0;
+  } else if (within_tolerance_since_s_ < 0.0) {
+    within_tolerance_since_s_ = time_s;
+  } else if (time_s - within_tolerance_since_s_ >= config_.settle_timeout_s) {
+    out.status = NavStatus::kRunning;
+    out.cmd_vel = tracker_.stop(dt);
+    return out;
   }
 
   if (phase_ == Phase::kEscape) {
@@ -289,14 +302,16 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
       failure_detail_ = "no path past the obstacles the lasers see";
       return finish(NavStatus::kFailed, "blocked", dt);
     }
-    if (time_s - last_replan_s_ >= config_.replan_interval_s && plan(time_s)) {
+    const bool replan_due = time_s - last_replan_s_ >= config_.replan_interval_s;
+    if (replan_due && plan(time_s)) {
       phase_ = Phase::kTrack;
       blocked_since_s_ = -1.0;
       reason_.clear();
     } else {
-      if (time_s - blocked_since_s_ >= config_.forget_far_marks_after_s) {
+      if (replan_due && time_s - blocked_since_s_ >= config_.forget_far_marks_after_s) {
         // Marks where no beam reaches (behind a KR500) outlive the obstacle that left them. Forget
-        // the far ones: before the next replan the lasers mark again whatever they still see.
+        // the far ones right after a failed replan: before the next one, half a second later, the
+        // lasers mark again whatever they still see.
         costmap_.clearObstaclesFartherThan(est.x, est.y, config_.escape_keep_radius_m);
       }
       out.status = NavStatus::kRunning;

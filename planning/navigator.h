@@ -38,6 +38,7 @@ struct NavigatorConfig {
   double recovery_keep_radius_m = 5.0;  // a failed plan forgets laser marks farther than this
   double forget_far_marks_after_s = 10.0;  // blocked this long: forget marks beyond ...
   double escape_keep_radius_m = 1.5;       // ... this (also what an escape keeps)
+  double settle_timeout_s = 2.0;           // inside the goal tolerance this long: stop where it is
   double stuck_replan_s = 1.0;  // held by the safety check this long: plan again from here
   int max_escapes =
       2;  // no progress, or no path from here: back away from the nearest obstacle ...
@@ -133,6 +134,7 @@ class Navigator {
   bool first_plan_ = true;
   int escapes_ = 0;
   double escape_until_s_ = 0.0;
+  double within_tolerance_since_s_ = -1.0;
   std::string failure_detail_;    // which watchdog failed the goal, for the log
   std::string last_plan_reason_;  // A*'s reason on the latest plan ("" when it found a path)
   NavStats stats_;

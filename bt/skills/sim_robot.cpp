@@ -1008,7 +1008,8 @@ void SimRobot::cancelArm() {
 bool SimRobot::isHolding() const { return impl_->world.isHolding(); }
 
 std::optional<std::string> SimRobot::binOfHeldPart() const {
-  if (!impl_->world.isHolding()) return std::nullopt;
+  // As Place sees it: a part stuck on the cup after a release is not carried any more.
+  if (!impl_->world.isHolding() || impl_->carrying_part_id.empty()) return std::nullopt;
   for (const sim::BinSpec& bin : impl_->scenario.bins) {
     if (bin.part_class == impl_->carrying_class) return bin.id;
   }

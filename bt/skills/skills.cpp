@@ -305,14 +305,16 @@ class Place : public SkillAction {
   void onHalted() override { robot().cancelArm(); }
 };
 
-/// IsHoldingPart: the vacuum sensor reads a part; writes the bin of its class. A part still
-/// held when a cycle starts (its drive to the bin failed) is put away before the next search.
+/// IsHoldingPart: the robot holds a part (of for_bin's class, if given); writes the bin of its
+/// class. A part still held when a cycle starts (its drive to the bin failed) is put away before
+/// the next search.
 class IsHoldingPart : public bt::ConditionNode {
  public:
   IsHoldingPart(const std::string& name, const bt::NodeConfig& config, Robot* robot)
       : ConditionNode(name, config), robot_(robot) {}
   static PortsList providedPorts() {
-    return {bt::OutputPort<std::string>("bin_id", "the bin of the held part's class")};
+    return {bt::InputPort<std::string>("for_bin", "", "only a part that belongs in this bin"),
+            bt::OutputPort<std::string>("bin_id", "the bin of the held part's class")};
   }
 
  protected:
@@ -320,6 +322,8 @@ class IsHoldingPart : public bt::ConditionNode {
     if (robot_ == nullptr) return fail(*this, "no robot is attached to this tree");
     const std::optional<std::string> bin = robot_->binOfHeldPart();
     if (!bin) return NodeStatus::kFailure;
+    const std::string for_bin = getInput<std::string>("for_bin").value_or("");
+    if (!for_bin.empty() && for_bin != *bin) return NodeStatus::kFailure;
     setOutput("bin_id", *bin);
     return NodeStatus::kSuccess;
   }

@@ -6,3 +6,7 @@ evb_add_test_suite(evb_bt_tests unit
 evb_add_test_suite(evb_bt_alloc_tests unit
   SOURCES no_alloc_test.cpp
   LIBS evb_bt)
+# The shipped CollectClass subtree with the real skill nodes on a scripted robot.
+evb_add_test_suite(evb_skills_tree_tests unit
+  SOURCES collect_class_tree_test.cpp
+  LIBS evb_skills)
