@@ -64,6 +64,16 @@ TEST_F(TrayMapTest, EachClassIsOneBlobOfItsSizeThatOnlyItsClassMayHold) {
     EXPECT_NEAR(blob.width_m, std::min(extent.x(), extent.y()), 0.012);
     EXPECT_NEAR(blob.top_height_m, extent.z(), 0.006);
     EXPECT_LT((blob.center_W - centre_W.head<2>()).norm(), 0.012);
+    // The long side lies along the part's longer axis (0.4 rad in the world), up to a half turn.
+    const double long_axis_yaw = 0.4 + (extent.x() >= extent.y() ? 0.0 : M_PI / 2);
+    EXPECT_LT(std::abs(std::remainder(blob.yaw_rad - long_axis_yaw, M_PI)), 3.0 * M_PI / 180.0)
+        << "blob yaw " << blob.yaw_rad;
+    ASSERT_EQ(blob.corners_W.size(), 4U);
+    for (const Eigen::Vector2d& corner : blob.corners_W) {
+      // Every corner lies half the rectangle's diagonal from its centre.
+      EXPECT_NEAR((corner - blob.center_W).norm(), 0.5 * std::hypot(blob.length_m, blob.width_m),
+                  1e-6);
+    }
     // Only a tall part's shadow (a few millimetres seen from 0.7 m) is left unknown.
     EXPECT_LT(blob.max_length_m - blob.length_m, 0.02);
     EXPECT_LT(blob.max_width_m - blob.width_m, 0.02);
