@@ -13,7 +13,7 @@ namespace evb::perception {
 
 namespace {
 
-// Cells are stored row-major with rows along +y.
+// Sample spacing of the floor when counting never-observed area in a camera's view.
 constexpr double kCoarseStepM = 0.02;
 
 struct PartSize {
@@ -136,8 +136,8 @@ std::vector<TrayBlob> TrayMap::blobs() const {
       }
     }
   }
-  cv::Mat labels, stats, centroids;
-  const int count = cv::connectedComponentsWithStats(occupied, labels, stats, centroids, 4);
+  cv::Mat labels;
+  const int count = cv::connectedComponents(occupied, labels, 4, CV_32S);
   std::vector<std::vector<int>> cells(count);
   for (int i = 0; i < rows_ * columns_; ++i) {
     const int label = labels.at<int>(i / columns_, i % columns_);

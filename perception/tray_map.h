@@ -87,7 +87,7 @@ class TrayMap {
   Eigen::Vector2d origin_W_ = Eigen::Vector2d::Zero();  // lower-left corner of cell (0, 0)
   int columns_ = 0;
   int rows_ = 0;
-  std::vector<float> height_m_;  // per cell, above the floor
+  std::vector<float> height_m_;  // per cell (row-major, rows along +y), above the floor
   std::vector<std::uint8_t> observed_;
 };
 
