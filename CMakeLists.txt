@@ -1,4 +1,4 @@
-# evbsort: one library per module (see ../shared/CONVENTIONS.md), the evbsort executable, tests.
+# evbsort: one library per module, the evbsort executable, the benchmarks and the tests.
 cmake_minimum_required(VERSION 3.25)
 project(evbsort VERSION 0.1.0 LANGUAGES C CXX)
 
@@ -47,7 +47,7 @@ endif()
 # ViSP is found inside perception/ only: its config rewrites CMAKE_CXX_FLAGS (-fopenmp) and
 # CMAKE_CXX_STANDARD, which must not leak into the other modules.
 
-# Where the runtime finds assets/ and web/ unless --assets / EVBSORT_ASSETS says otherwise.
+# Where the runtime finds assets/ and web/ unless --root / EVBSORT_ROOT says otherwise.
 set(EVB_SOURCE_ROOT "${CMAKE_SOURCE_DIR}")
 
 add_subdirectory(bt)
@@ -55,8 +55,9 @@ add_subdirectory(sim)
 add_subdirectory(perception)
 add_subdirectory(planning)
 add_subdirectory(bt/skills)
-add_subdirectory(tests/bench)
 add_subdirectory(server)
+# The benchmarks (build/evbsort-bench) measure the modules and the mission's robot (mission::KmrRobot).
+add_subdirectory(tests/bench)
 
 if(EVB_BUILD_TESTS)
   enable_testing()

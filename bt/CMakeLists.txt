@@ -2,9 +2,14 @@
 add_library(evb_bt STATIC
   core.cpp
   node.cpp
-  script.cpp
+  script_parser.cpp
+  script_eval.cpp
   builtin_nodes.cpp
+  control_nodes.cpp
+  decorator_nodes.cpp
+  leaf_nodes.cpp
   factory.cpp
+  tree_builder.cpp
   xml.cpp
   observer.cpp
 )

@@ -10,11 +10,7 @@
 
 namespace evb::perception {
 
-/// A 2D image point in pixels: u along the columns (right), v along the rows (down).
-struct ImagePoint {
-  double u = 0.0;
-  double v = 0.0;
-};
+using sim::ImagePoint;
 
 /// One init point: where the operator clicks, in the object frame O, and what to tell them.
 struct InitPoint {

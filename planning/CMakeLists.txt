@@ -1,4 +1,4 @@
-# evb_planning: navigation and arm planning. Two source blocks, one per owner; append to yours only.
+# evb_planning: navigation and arm planning, one source block each.
 # The module's exception type is PlanningError (planning/planning_error.h).
 add_library(evb_planning STATIC)
 

@@ -28,20 +28,6 @@ std::string_view toString(ArmFailure failure) {
   return "unknown";
 }
 
-ArmConfig JointTrajectory::positionAt(double t_s) const {
-  if (times_s.empty()) return ArmConfig::Zero();
-  if (t_s <= times_s.front()) return positions.front();
-  if (t_s >= times_s.back()) return positions.back();
-  const auto it = std::upper_bound(times_s.begin(), times_s.end(), t_s);
-  const std::size_t i = static_cast<std::size_t>(it - times_s.begin()) - 1;
-  const double h = times_s[i + 1] - times_s[i];
-  if (h <= 0.0) return positions[i + 1];
-  const double s = (t_s - times_s[i]) / h;
-  const double s2 = s * s, s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * positions[i] + (s3 - 2 * s2 + s) * h * velocities[i] +
-         (-2 * s3 + 3 * s2) * positions[i + 1] + (s3 - s2) * h * velocities[i + 1];
-}
-
 double boundingRadius(const sim::Shape& shape) {
   switch (shape.kind) {
     case sim::Shape::Kind::kBox:

@@ -1,5 +1,5 @@
-// Plain value types shared by the arm planners: joint configurations, failure reasons, timed
-// joint trajectories and the conversion of a planar base pose to a 3D pose.
+// Plain value types shared by the arm planners: failure reasons, limits and the conversion of a
+// planar base pose to a 3D pose (configurations and trajectories are sim/types.h's).
 #pragma once
 
 #include <Eigen/Core>
@@ -12,9 +12,9 @@
 
 namespace evb::planning {
 
-inline constexpr int kArmDof = 7;
-/// Joint angles of the 7 arm joints (rad), iiwa_joint_1 first.
-using ArmConfig = Eigen::Matrix<double, kArmDof, 1>;
+using sim::ArmConfig;
+using sim::JointTrajectory;
+using sim::kArmDof;
 
 /// Why an arm query failed; kNone on success.
 enum class ArmFailure {
@@ -28,19 +28,6 @@ enum class ArmFailure {
   kInvalidInput,              // malformed request (NaN, out of joint limits, ...)
 };
 std::string_view toString(ArmFailure failure);
-
-/// A time-parameterised joint trajectory sampled at increasing times from 0; positions and
-/// velocities are given at every sample (piecewise-constant acceleration between samples).
-struct JointTrajectory {
-  std::vector<double> times_s;
-  std::vector<ArmConfig> positions;
-  std::vector<ArmConfig> velocities;
-
-  bool empty() const { return times_s.empty(); }
-  double duration_s() const { return times_s.empty() ? 0.0 : times_s.back(); }
-  /// Position at time t (clamped to the ends), interpolated as the sim follows it (cubic Hermite).
-  ArmConfig positionAt(double t_s) const;
-};
 
 /// Position, velocity and acceleration limits of the arm joints.
 struct ArmLimits {

@@ -1,16 +1,13 @@
-// Kinematics: the URDF tree flattened into parent-indexed links, FK by one pass over the links,
-// and a damped-least-squares IK with joint limits, a null-space pull and several seeds.
+// Kinematics: the robot model's link tree flattened into parent-indexed links, FK by one pass over
+// the links, and a damped-least-squares IK with joint limits, a null-space pull and several seeds.
 #include "planning/kinematics.h"
 
 #include <spdlog/spdlog.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/SVD>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <limits>
-#include <nlohmann/json.hpp>
 #include <random>
 
 #include "planning/planning_error.h"
@@ -21,62 +18,38 @@ namespace {
 constexpr const char* kToolLinkName = "suction_cup";
 constexpr const char* kCameraLinkName = "camera_optical_frame";
 
-Eigen::Isometry3d toIsometry(const urdf::Pose& pose) {
-  double x, y, z, w;
-  pose.rotation.getQuaternion(x, y, z, w);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
-  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return X;
-}
-
 }  // namespace
 
-Kinematics::Kinematics(const std::string& urdf_path, const std::string& limits_json_path) {
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(urdf_path);
-  if (!model) throw PlanningError(urdf_path + ": not a readable URDF robot description");
-  const urdf::LinkConstSharedPtr root = model->getRoot();
-  if (!root) throw PlanningError(urdf_path + ": the URDF has no root link");
-
-  // Depth-first flattening keeps parents before children.
-  std::function<void(const urdf::LinkConstSharedPtr&, int)> add =
-      [&](const urdf::LinkConstSharedPtr& link, int parent) {
-        RobotLink out;
-        out.name = link->name;
-        out.parent = parent;
-        if (const auto& joint = link->parent_joint) {
-          out.X_PL = toIsometry(joint->parent_to_joint_origin_transform);
-          if (joint->type == urdf::Joint::REVOLUTE || joint->type == urdf::Joint::CONTINUOUS) {
-            out.axis_L = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z).normalized();
-            out.joint = -2;  // movable; the arm index is assigned below from the tool chain
-          } else if (joint->type != urdf::Joint::FIXED) {
-            throw PlanningError(urdf_path + ": joint '" + joint->name +
-                                "' is neither revolute nor fixed (only those are supported)");
-          }
-        }
-        for (const auto& collision : link->collision_array) {
-          if (!collision || !collision->geometry) continue;
-          sim::Shape shape;
-          shape.X_BS = toIsometry(collision->origin);
-          if (const auto box = std::dynamic_pointer_cast<urdf::Box>(collision->geometry)) {
-            shape.kind = sim::Shape::Kind::kBox;
-            shape.half_extents_m = 0.5 * Eigen::Vector3d(box->dim.x, box->dim.y, box->dim.z);
-          } else if (const auto cyl =
-                         std::dynamic_pointer_cast<urdf::Cylinder>(collision->geometry)) {
-            shape.kind = sim::Shape::Kind::kCylinder;
-            shape.radius_m = cyl->radius;
-            shape.length_m = cyl->length;
-          } else {
-            throw PlanningError(urdf_path + ": link '" + link->name +
-                                "' has a collision geometry other than box or cylinder");
-          }
-          out.collision.push_back(shape);
-        }
-        const int index = static_cast<int>(links_.size());
-        links_.push_back(std::move(out));
-        for (const auto& child : link->child_links) add(child, index);
-      };
-  add(root, -1);
+Kinematics::Kinematics(const sim::RobotModel& robot) {
+  const std::vector<sim::RobotLink>& robot_links = robot.links();
+  const std::string& urdf_path = robot.urdfPath();
+  // Depth-first flattening keeps parents before children (the robot model lists its links
+  // breadth-first, children in the URDF's order).
+  std::function<void(std::size_t, int)> add = [&](std::size_t index, int parent) {
+    const sim::RobotLink& link = robot_links[index];
+    RobotLink out;
+    out.name = link.name;
+    out.parent = parent;
+    out.X_PL = link.X_PJ;
+    if (link.joint_type == sim::RobotLink::JointType::kRevolute) {
+      out.axis_L = link.axis;
+      out.joint = -2;  // movable; the arm index is assigned below from the tool chain
+    }
+    for (const sim::Shape& collision : link.collisions) {
+      sim::Shape shape = collision;
+      shape.color = sim::Rgb{};
+      out.collision.push_back(shape);
+    }
+    const int self = static_cast<int>(links_.size());
+    links_.push_back(std::move(out));
+    for (std::size_t child = 0; child < robot_links.size(); ++child) {
+      if (robot_links[child].parent == link.name && !robot_links[child].joint.empty()) {
+        add(child, self);
+      }
+    }
+  };
+  if (robot_links.empty()) throw PlanningError(urdf_path + ": the robot has no links");
+  add(0, -1);
 
   tool_link_ = linkIndex(kToolLinkName);
   camera_link_ = linkIndex(kCameraLinkName);
@@ -92,7 +65,7 @@ Kinematics::Kinematics(const std::string& urdf_path, const std::string& limits_j
     if (links_[l].joint == -2) {
       links_[l].joint = static_cast<int>(joint_link_.size());
       joint_link_.push_back(l);
-      joint_names_.push_back(model->getLink(links_[l].name)->parent_joint->name);
+      joint_names_.push_back(robot.link(links_[l].name).joint);
     }
   }
   for (const auto& link : links_)
@@ -104,45 +77,18 @@ Kinematics::Kinematics(const std::string& urdf_path, const std::string& limits_j
                         " revolute joints from the root to '" + kToolLinkName + "', found " +
                         std::to_string(joint_link_.size()));
   for (int j = 0; j < kArmDof; ++j) {
-    const auto joint = model->getJoint(joint_names_[j]);
-    if (!joint->limits)
-      throw PlanningError(urdf_path + ": joint '" + joint_names_[j] + "' has no <limit>");
-    limits_.lower_rad[j] = joint->limits->lower;
-    limits_.upper_rad[j] = joint->limits->upper;
-    limits_.max_velocity_radps[j] = joint->limits->velocity;
-    if (!(joint->limits->velocity > 0.0) || !(joint->limits->upper > joint->limits->lower))
+    const sim::RobotLink& link = robot.link(links_[joint_link_[j]].name);
+    limits_.lower_rad[j] = link.lower_rad;
+    limits_.upper_rad[j] = link.upper_rad;
+    limits_.max_velocity_radps[j] = link.max_velocity_radps;
+    if (!(link.max_velocity_radps > 0.0) || !(link.upper_rad > link.lower_rad))
       throw PlanningError(urdf_path + ": joint '" + joint_names_[j] +
                           "' needs lower < upper and velocity > 0");
+    if (robot.armJoints()[j] != joint_names_[j])
+      throw PlanningError(robot.jsonPath() + ": /arm/joints/" + std::to_string(j) + " is '" +
+                          robot.armJoints()[j] + "', the URDF chain has '" + joint_names_[j] + "'");
+    limits_.max_accel_radps2[j] = robot.armMaxAccel()[j];
   }
-
-  std::ifstream in(limits_json_path);
-  if (!in) throw PlanningError(limits_json_path + ": cannot open the robot limits file");
-  nlohmann::json json;
-  try {
-    json = nlohmann::json::parse(in);
-  } catch (const std::exception& e) {
-    throw PlanningError(limits_json_path + ": invalid JSON: " + e.what());
-  }
-  const auto accel = json.value("/arm/max_accel_radps2"_json_pointer, nlohmann::json());
-  if (!accel.is_array() || accel.size() != kArmDof)
-    throw PlanningError(limits_json_path + ": /arm/max_accel_radps2 must be an array of 7 numbers");
-  for (int j = 0; j < kArmDof; ++j) {
-    if (!accel[j].is_number() || !(accel[j].get<double>() > 0.0))
-      throw PlanningError(limits_json_path + ": /arm/max_accel_radps2/" + std::to_string(j) +
-                          " must be a positive number");
-    limits_.max_accel_radps2[j] = accel[j].get<double>();
-  }
-  const auto names = json.value("/arm/joints"_json_pointer, nlohmann::json());
-  if (names.is_array() && names.size() == kArmDof)
-    for (int j = 0; j < kArmDof; ++j)
-      if (names[j] != joint_names_[j])
-        throw PlanningError(limits_json_path + ": /arm/joints/" + std::to_string(j) + " is '" +
-                            names[j].dump() + "', the URDF chain has '" + joint_names_[j] + "'");
-}
-
-Kinematics Kinematics::fromSourceRoot(const std::string& source_root) {
-  return Kinematics(source_root + "/assets/robot/kmr_iiwa.urdf",
-                    source_root + "/assets/robot/kmr_iiwa.json");
 }
 
 int Kinematics::linkIndex(std::string_view name) const {

@@ -1,4 +1,4 @@
-// Forward and inverse kinematics of the KMR iiwa arm, read from the robot URDF with urdfdom.
+// Forward and inverse kinematics of the KMR iiwa arm, from the loaded robot model.
 // All poses are in the base frame B (base_link) unless a name says otherwise.
 #pragma once
 
@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "planning/arm_types.h"
+#include "sim/robot_model.h"
 #include "sim/types.h"
 
 namespace evb::planning {
@@ -55,11 +56,10 @@ struct IkResult {
 /// respects the joint limits. Immutable after construction, so safe to share between threads.
 class Kinematics {
  public:
-  /// Reads the URDF and the arm limits JSON (kmr_iiwa.json, for accelerations); throws
-  /// PlanningError naming the file and the missing element.
-  Kinematics(const std::string& urdf_path, const std::string& limits_json_path);
-  /// The robot files under <source_root>/assets/robot/.
-  static Kinematics fromSourceRoot(const std::string& source_root);
+  /// The arm of a loaded robot (sim::RobotModel reads the URDF and the robot JSON once); throws
+  /// PlanningError when the tool or camera frame is missing or the arm chain is not 7 revolute
+  /// joints in the JSON's order.
+  explicit Kinematics(const sim::RobotModel& robot);
 
   const std::vector<RobotLink>& links() const { return links_; }
   /// Index of a link by name, or -1.

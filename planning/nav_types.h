@@ -6,24 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "sim/robot_model.h"
 #include "sim/types.h"
 
 namespace evb::planning {
 
-/// A body-frame velocity command of the holonomic base: vx forward, vy left (m/s), wz (rad/s).
-struct BaseTwist {
-  double vx = 0.0;
-  double vy = 0.0;
-  double wz = 0.0;
-};
-
-/// Speed and acceleration limits of the base (defaults: assets/robot/kmr_iiwa.json).
-struct BaseLimits {
-  double max_linear_speed_mps = 0.9;
-  double max_angular_speed_radps = 0.4;
-  double max_linear_accel_mps2 = 2.0;
-  double max_angular_accel_radps2 = 1.5;
-};
+using sim::BaseLimits;
+using sim::BaseTwist;
 
 /// The base's rectangular footprint centred on base_link, x along the length.
 struct Footprint {
@@ -39,9 +28,8 @@ struct NavRobotParams {
   Footprint footprint;
 };
 
-/// Reads the "base" object of assets/robot/kmr_iiwa.json; throws PlanningError naming the file and
-/// the JSON path of a missing or malformed field.
-NavRobotParams loadNavRobotParams(const std::string& json_path);
+/// The base's limits and footprint as the loaded robot model gives them.
+NavRobotParams navRobotParams(const sim::RobotModel& robot);
 
 /// A planar path in W: poses (x, y, yaw) in driving order.
 using Path2 = std::vector<sim::Pose2>;

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 
-#include "sim/world.h"
 
 namespace evb::planning {
 namespace {
@@ -159,11 +158,11 @@ JointTrajectory profile(const Grid& g, const ArmConfig& v_lim, const ArmConfig& 
     const double s = std::clamp(v[i] * tau + 0.5 * acc[i] * tau * tau, 0.0, ds[i]);
     const double sd = std::max(0.0, v[i] + acc[i] * tau);
     out.times_s.push_back(tk);
-    out.positions.push_back(g.q[i] + dir[i] * s);
-    out.velocities.push_back(k + 1 == samples ? ArmConfig::Zero() : ArmConfig(dir[i] * sd));
+    out.positions_rad.push_back(g.q[i] + dir[i] * s);
+    out.velocities_radps.push_back(k + 1 == samples ? ArmConfig::Zero() : ArmConfig(dir[i] * sd));
   }
   // The last sample is the path's end at rest.
-  out.positions.back() = g.q.back();
+  out.positions_rad.back() = g.q.back();
   return out;
 }
 
@@ -175,7 +174,7 @@ double accelerationRatio(const JointTrajectory& t, const ArmConfig& a_lim) {
     if (dt <= 0.0) continue;
     ratio = std::max(
         ratio,
-        ((t.velocities[k] - t.velocities[k - 1]).cwiseAbs() / dt).cwiseQuotient(a_lim).maxCoeff());
+        ((t.velocities_radps[k] - t.velocities_radps[k - 1]).cwiseAbs() / dt).cwiseQuotient(a_lim).maxCoeff());
   }
   return ratio;
 }
@@ -189,8 +188,8 @@ JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
   if (g.q.empty()) return out;
   if (g.q.size() == 1) {
     out.times_s = {0.0};
-    out.positions = {g.q[0]};
-    out.velocities = {ArmConfig::Zero()};
+    out.positions_rad = {g.q[0]};
+    out.velocities_radps = {ArmConfig::Zero()};
     return out;
   }
   const ArmConfig v_lim =
@@ -206,16 +205,6 @@ JointTrajectory TrajectoryTiming::time(const std::vector<ArmConfig>& path,
     if (ratio <= 1.0) break;
     a_profile /= ratio * 1.02;
   }
-  return out;
-}
-
-sim::JointTrajectory toSimTrajectory(const JointTrajectory& trajectory) {
-  sim::JointTrajectory out;
-  out.times_s = trajectory.times_s;
-  for (const auto& q : trajectory.positions)
-    out.positions_rad.emplace_back(q.data(), q.data() + kArmDof);
-  for (const auto& v : trajectory.velocities)
-    out.velocities_radps.emplace_back(v.data(), v.data() + kArmDof);
   return out;
 }
 

@@ -6,10 +6,6 @@
 
 #include "planning/arm_types.h"
 
-namespace evb::sim {
-struct JointTrajectory;
-}
-
 namespace evb::planning {
 
 struct TimingOptions {
@@ -38,8 +34,5 @@ class TrajectoryTiming {
  private:
   ArmLimits limits_;
 };
-
-/// The simulator's trajectory type (sim/world.h) from ours.
-sim::JointTrajectory toSimTrajectory(const JointTrajectory& trajectory);
 
 }  // namespace evb::planning

@@ -1,5 +1,5 @@
 // The simulated eye-in-hand RGB-D camera: Embree ray casting in coherent 4x4 packets on a small
-// persistent thread pool, Lambertian shading and the depth noise model of DESIGN.md section 5.
+// persistent thread pool, Lambertian shading and Gaussian depth noise (sigma = 0.001 * z^2 m).
 #pragma once
 
 #include <Eigen/Geometry>

@@ -151,6 +151,9 @@ RobotModel RobotModel::load(const std::string& json_path) {
     model.arm_joints_.push_back(name);
     model.arm_joint_links_.push_back(found);
   }
+  if (static_cast<int>(model.arm_joints_.size()) != kArmDof) {
+    arm.at("joints").fail("expected " + std::to_string(kArmDof) + " arm joints");
+  }
   model.arm_max_accel_ = arm.at("max_accel_radps2").numbers();
   model.arm_home_ = arm.at("home_rad").numbers();
   if (model.arm_max_accel_.size() != model.arm_joints_.size()) {

@@ -12,14 +12,6 @@
 
 namespace evb::sim {
 
-/// Speed and acceleration limits of the holonomic base (body frame).
-struct BaseLimits {
-  double max_linear_speed_mps = 0.9;
-  double max_angular_speed_radps = 0.4;
-  double max_linear_accel_mps2 = 2.0;
-  double max_angular_accel_radps2 = 1.5;
-};
-
 /// Odometry drift: standard deviation of the error per metre driven / per radian turned.
 struct OdometryNoise {
   double linear_per_m = 0.01;

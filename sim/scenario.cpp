@@ -321,7 +321,7 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
       b.at("place_pose").fail("no candidate base pose \"" + bin.place_pose_id + "\"");
     }
     // Reachable: the shoulder of the robot standing at the place pose within ~0.85 m of the bin
-    // centre horizontally (the arm's top-down reach, LAYOUT.md).
+    // centre horizontally (the arm's top-down reach).
     const Pose2& pp = place->second.pose;
     Eigen::Vector2d shoulder =
         Eigen::Vector2d(pp.x, pp.y) + Eigen::Rotation2Dd(pp.yaw) * p_B_shoulder.head<2>();

@@ -22,7 +22,7 @@ struct SensorsOptions {
   std::vector<LaserScannerOptions> lasers;
   std::uint64_t seed = 1;
 
-  /// DESIGN.md section 5 / kmr_iiwa.{urdf,json}: 640x480 camera, two SICK S300s at
+  /// The KMR iiwa of assets/robot/kmr_iiwa.{urdf,json}: 640x480 camera, two SICK S300s at
   /// (0.464, -0.256, 0.117) yaw -45 deg ("laser_front") and (-0.464, 0.256, 0.117) yaw 135 deg
   /// ("laser_rear") in base_link.
   static SensorsOptions kmrIiwaDefaults();

@@ -1,5 +1,6 @@
-// Plain data that sim publishes to perception, planning, skills and the server: poses, part classes,
-// scene geometry, sensor frames and occupancy grids. No Simbody or Embree types appear here.
+// Plain data that sim publishes to perception, planning, skills and the server: poses, part
+// classes, scene geometry, sensor frames and occupancy grids. No Simbody or Embree types appear
+// here.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -17,6 +18,57 @@ struct Pose2 {
   double x = 0.0;
   double y = 0.0;
   double yaw = 0.0;
+};
+
+/// A body-frame velocity of the holonomic base: vx forward, vy left (m/s), wz yaw rate (rad/s).
+/// The one type for base velocity commands and readings, from the navigator to the drive.
+struct BaseTwist {
+  double vx = 0.0;
+  double vy = 0.0;
+  double wz = 0.0;
+};
+
+/// Speed and acceleration limits of the holonomic base (body frame); the robot JSON gives them.
+struct BaseLimits {
+  double max_linear_speed_mps = 0.9;
+  double max_angular_speed_radps = 0.4;
+  double max_linear_accel_mps2 = 2.0;
+  double max_angular_accel_radps2 = 1.5;
+};
+
+inline constexpr int kArmDof = 7;
+/// Joint angles of the 7 arm joints (rad), iiwa_joint_1 first.
+using ArmConfig = Eigen::Matrix<double, kArmDof, 1>;
+
+/// The configuration of a joint-position list (the World's encoders), missing joints at 0.
+inline ArmConfig toArmConfig(const std::vector<double>& q_rad) {
+  ArmConfig q = ArmConfig::Zero();
+  for (int i = 0; i < kArmDof && i < static_cast<int>(q_rad.size()); ++i) q[i] = q_rad[i];
+  return q;
+}
+
+/// A timed joint trajectory of the arm, from the planners' timing to the arm's controller.
+/// times_s are relative to the moment it is commanded, start at or after 0 and increase strictly;
+/// positions_rad has one configuration per time, velocities_radps is empty or one per time.
+/// Between points the motion is a cubic Hermite spline (finite-difference velocities, at rest at
+/// both ends, when none are given); after the last point the arm holds the last position.
+struct JointTrajectory {
+  std::vector<double> times_s;
+  std::vector<ArmConfig> positions_rad;
+  std::vector<ArmConfig> velocities_radps;
+
+  bool empty() const { return times_s.empty(); }
+  double duration_s() const { return times_s.empty() ? 0.0 : times_s.back(); }
+  /// Position at time t (clamped to the ends), interpolated as the controller follows it (cubic
+  /// Hermite on the given velocities, which must be present).
+  ArmConfig positionAt(double t_s) const;
+};
+
+/// A point in a camera image, in pixels: u to the right, v down, (0, 0) the top-left corner of
+/// the top-left pixel. Clicks of the operator, projections of model points.
+struct ImagePoint {
+  double u = 0.0;
+  double v = 0.0;
 };
 
 /// The four classes of parts of the battery pack, in the paper's collection order.
@@ -47,9 +99,9 @@ struct Shape {
   enum class Kind { kBox, kCylinder, kMesh };
   Kind kind = Kind::kBox;
   Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  // kBox
-  double radius_m = 0.0;                                      // kCylinder (axis along z)
-  double length_m = 0.0;                                      // kCylinder
-  std::shared_ptr<const TriangleMesh> mesh;                   // kMesh
+  double radius_m = 0.0;                                     // kCylinder (axis along z)
+  double length_m = 0.0;                                     // kCylinder
+  std::shared_ptr<const TriangleMesh> mesh;                  // kMesh
   Eigen::Isometry3d X_BS = Eigen::Isometry3d::Identity();
   Rgb color;
 };
@@ -59,8 +111,8 @@ enum class BodyKind { kStatic, kRobot, kPart, kObstacle };
 
 /// A rigid body of the world as the sensors and planners see it.
 struct SceneBody {
-  int id = -1;          // stable for the life of the World; never reused
-  std::string name;     // "table", "iiwa_link_3", "battery_module_2", "obstacle_1", ...
+  int id = -1;       // stable for the life of the World; never reused
+  std::string name;  // "table", "iiwa_link_3", "battery_module_2", "obstacle_1", ...
   BodyKind kind = BodyKind::kStatic;
   std::vector<Shape> shapes;
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
@@ -119,7 +171,7 @@ struct OccupancyGrid {
   double resolution_m = 0.05;
   int width = 0;
   int height = 0;
-  Pose2 origin;  // pose of cell (0, 0)'s lower-left corner in W
+  Pose2 origin;                    // pose of cell (0, 0)'s lower-left corner in W
   std::vector<std::int8_t> cells;  // width * height, row-major from the bottom row
 
   std::int8_t at(int ix, int iy) const { return cells[static_cast<std::size_t>(iy) * width + ix]; }

@@ -18,24 +18,6 @@
 
 namespace evb::sim {
 
-/// A body-frame velocity of the base: vx forward, vy left (m/s), wz yaw rate (rad/s).
-struct BaseVelocity {
-  double vx = 0.0;
-  double vy = 0.0;
-  double wz = 0.0;
-};
-
-/// A timed joint trajectory for the 7 arm joints. times_s are relative to the moment the trajectory
-/// is set and strictly increasing; positions_rad[i] has 7 values. velocities_radps is optional
-/// (empty, or one 7-vector per point); without it the World uses finite-difference velocities with
-/// zero velocity at both ends. Between points the motion is a cubic Hermite spline; after the last
-/// point the arm holds the last position.
-struct JointTrajectory {
-  std::vector<double> times_s;
-  std::vector<std::vector<double>> positions_rad;
-  std::vector<std::vector<double>> velocities_radps;
-};
-
 /// A dynamic obstacle (case B): a kinematic box or cylinder standing on the floor.
 struct ObstacleSpec {
   ObstacleShapeSpec shape;
@@ -66,8 +48,8 @@ struct WorldSnapshot {
   double time_s = 0.0;
   Pose2 base_pose_true;
   Pose2 base_odometry;             // drifting dead-reckoning estimate
-  BaseVelocity base_velocity;      // true body-frame velocity
-  BaseVelocity base_velocity_cmd;  // last command
+  BaseTwist base_velocity;      // true body-frame velocity
+  BaseTwist base_velocity_cmd;  // last command
   std::vector<double> arm_q_rad;
   std::vector<double> arm_qd_radps;
   bool arm_trajectory_done = true;
@@ -112,9 +94,9 @@ class World {
   // ---------------------------------------------------------------------------------------
   /// Commands a body-frame velocity; the controller ramps to it within the acceleration limits and
   /// clamps it to the speed limits. Held until the next command.
-  void setBaseVelocity(double vx_mps, double vy_mps, double wz_radps);
-  BaseVelocity baseVelocityCommand() const;
-  BaseVelocity baseVelocity() const;  // true body-frame velocity
+  void setBaseVelocity(const BaseTwist& command);
+  BaseTwist baseVelocityCommand() const;
+  BaseTwist baseVelocity() const;  // true body-frame velocity
   Pose2 trueBasePose() const;
   /// Dead-reckoned pose with seeded drift (starts at the true start pose).
   Pose2 odometry() const;

@@ -20,3 +20,14 @@ foreach(suite bt sim perception planning skills mission server e2e browser)
     add_subdirectory(${suite})
   endif()
 endforeach()
+
+# The one-way include graph of the modules (docs/architecture.md), and a check that the checker
+# itself catches a violating include on a small temporary tree.
+add_test(NAME check_deps COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-deps
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(check_deps PROPERTIES LABELS unit)
+add_test(NAME check_deps_catches_violation
+         COMMAND ${CMAKE_SOURCE_DIR}/tests/scripts/check_deps_test.sh
+                 ${CMAKE_SOURCE_DIR}/scripts/check-deps
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(check_deps_catches_violation PROPERTIES LABELS unit)

@@ -169,7 +169,7 @@ export class CameraView {
     if (this.outcome) {
       const o = this.outcome;
       $('op-quality').textContent = o.accepted
-        ? `Tracked: projection error ${Number(o.projection_error_px).toFixed(2)} px, ` +
+        ? `Tracked: projection error ${Number(o.projection_error_deg).toFixed(1)} deg, ` +
           `valid edges ${(100 * Number(o.valid_edge_share)).toFixed(0)} %. Accept if the outline fits.`
         : 'The tracker rejected these points: retry.';
       $('op-accept').disabled = !o.accepted;

@@ -1,6 +1,7 @@
 <?xml version="1.0"?>
 <!-- KUKA KMR iiwa: KMP 200 omniMove base, LBR iiwa 14 R820 arm, OnRobot VG10 suction gripper,
-     eye-in-hand RGB-D camera and two SICK S300 laser frames. Figures from DESIGN.md section 5.
+     eye-in-hand RGB-D camera and two SICK S300 laser frames. Joint origins and limits follow the
+     public iiwa14 URDFs; the other figures are the makers' nominal ones.
      The base link origin is the centre of the base footprint on the floor; the planar (x, y, yaw)
      mobility of the base is added by the simulator. Limits the URDF cannot express (accelerations,
      base speed limits, sensor parameters) are in kmr_iiwa.json. -->

@@ -10,7 +10,7 @@ import os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
-# --- the workstation (LAYOUT.md) -------------------------------------------------------------
+# --- the workstation (docs/scenario.md, "The workstation") -----------------------------------
 TRAY_OUTER = (2.2, 1.2)  # lengthened from 1.6 m along x so 23 parts fit with gaps (docs/scenario.md)
 WALL_T = 0.02
 INNER = (TRAY_OUTER[0] / 2 - WALL_T, TRAY_OUTER[1] / 2 - WALL_T)  # 1.08, 0.58
@@ -18,7 +18,7 @@ BASE_HALF = (0.54, 0.315)
 SHOULDER_B = (0.363, -0.184)  # the arm's shoulder in base_link (from the URDF)
 CLEARANCE = 0.10
 SIDE_Y = TRAY_OUTER[1] / 2 + CLEARANCE + BASE_HALF[1]  # 1.015: base centre beside a long side
-BIN_SIZE = (0.7, 0.5, 0.5)  # 0.1 m larger than DESIGN.md's 0.6 x 0.4: a 0.50 x 0.35 plate fits
+BIN_SIZE = (0.7, 0.5, 0.5)  # 0.1 m over the reference 0.6 x 0.4 bin: a 0.50 x 0.35 plate fits
 BINS_XY = {"bottom_left": (-1.6, -2.2), "bottom_right": (1.6, -2.2),
            "top_left": (-1.6, 2.2), "top_right": (1.6, 2.2)}
 # Camera straight down over its side's half of the tray, image x along the table: numerical IK of

@@ -1,6 +1,6 @@
 // The narrow facade the robot's tree nodes act through: long actions are started, then polled
 // once a tick until they succeed or fail with a reason, and can be cancelled when the tree halts.
-// It hides whether the robot is simulated (SimRobot) or real.
+// It hides whether the robot is simulated or real (mission::KmrRobot over a RobotIo seam).
 #pragma once
 
 #include <Eigen/Geometry>

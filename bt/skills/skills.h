@@ -28,7 +28,7 @@ namespace evb::skills {
 /// models only (validation, `evbsort tree models`); ticking one then fails with a reason.
 void registerSkills(bt::Factory& factory, Robot* robot);
 
-/// The blackboard key where a failing skill writes why (CONVENTIONS.md).
+/// The blackboard key where a failing skill writes why it failed.
 inline constexpr std::string_view kFailureReasonKey = "failure_reason";
 
 }  // namespace evb::skills

@@ -2,7 +2,7 @@
 // cylinders carrying sample points on their edges; a contact is a sample point of one body inside
 // a shape of the other, with a depth and a normal. Simbody's own compliant contact covers only
 // sphere/ellipsoid/brick-on-half-space and elastic-foundation meshes, which cannot model 3 mm
-// plates landing in thin-walled bins; see world.cpp for the force law built on these contacts.
+// plates landing in thin-walled bins; see detail/contact_force.cpp for the force law built on these contacts.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,8 +1,8 @@
-// Arm planning figures (issue 8): over grasp targets sampled on the tray, each planned from the
+// Arm planning figures: over grasp targets sampled on the tray, each planned from the
 // nearest candidate base pose on the part's side, starting at LookAtTable: IK time, RRTConnect
 // time to the pre-grasp, grasp plan success over reachable targets, and the largest cup tilt along
-// the executed (densely sampled) constrained lift. Uses the LAYOUT.md test scene until the
-// scenario files exist. Also RRT (single tree, the paper's planner) on a subset, to compare.
+// the executed (densely sampled) constrained lift, on the arm test scene
+// (tests/planning/arm_test_scene.h). Also RRT (single tree, the paper's planner) on a subset.
 #include <algorithm>
 #include <chrono>
 #include <random>
@@ -34,7 +34,7 @@ double percentile(std::vector<double> v, double p) {
 
 void runArmBench(const Options& options, std::vector<Figure>& figures) {
   using namespace evb::planning;
-  const Kinematics kin = Kinematics::fromSourceRoot(options.source_root);
+  const Kinematics kin = Kinematics(sim::RobotModel::load(options.source_root + "/assets/robot/kmr_iiwa.json"));
   const auto geometry = loadPartGeometries(options.source_root + "/assets/parts/catalog.json");
   const planning::testing::ArmTestScene scene =
       planning::testing::makeArmTestScene(geometry, false);

@@ -1,4 +1,4 @@
-// The figures that `evbsort bench` prints: every module adds a suite that measures its own.
+// The figures that build/evbsort-bench prints: every module adds a suite that measures its own.
 #pragma once
 
 #include <functional>
@@ -12,7 +12,7 @@ struct Figure {
   std::string name;
   double value = 0.0;
   std::string unit;
-  std::string target;  // what the issue asks for, empty when only reported
+  std::string target;  // the figure aimed at, e.g. ">= 2e7"; empty when only reported
 };
 
 struct Options {

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "bt/skills/sim_robot.h"
 #include "planning/navigator.h"
+#include "server/mission/simulated_trial.h"
 #include "sim/sensors.h"
 #include "sim/world.h"
 #include "tests/bench/suites.h"
@@ -35,15 +35,15 @@ std::vector<std::string> missionRoute(bool quick) {
 }
 
 WorldDrives driveRoute(const std::string& scenario, const Options& options) {
-  auto world = sim::World::load(scenario, options.source_root, 7);
-  sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
-  sensor_options.seed = 11;
-  sim::Sensors sensors(sensor_options);
-  skills::SimRobotOptions robot_options;
-  robot_options.source_root = options.source_root;
-  robot_options.seed = 7;
-  skills::SimRobot robot(*world, sensors, robot_options);
-  const double max_speed = robot.navigator().config().robot.limits.max_linear_speed_mps;
+  mission::SimulatedTrialOptions trial_options;
+  trial_options.scenario = scenario;
+  trial_options.source_root = options.source_root;
+  trial_options.seed = 7;
+  mission::SimulatedTrial trial(trial_options);
+  sim::World* world = &trial.world();
+  mission::KmrRobot& robot = trial.robot();
+  const planning::Navigator& navigator = robot.navigation().navigator();
+  const double max_speed = navigator.config().robot.limits.max_linear_speed_mps;
   WorldDrives out;
   for (const std::string& id : missionRoute(options.quick)) {
     const auto goal = robot.namedBasePose(id);
@@ -55,8 +55,7 @@ WorldDrives driveRoute(const std::string& scenario, const Options& options) {
     double next_sample = t0;
     skills::Progress progress = robot.navigationProgress();
     while (progress.isRunning() && world->time() - t0 < 150.0) {
-      world->step(0.01);
-      robot.update(0.01);
+      trial.step(0.01);
       progress = robot.navigationProgress();
       if (world->time() >= next_sample) {
         const sim::Pose2 est = robot.estimatedBasePose(), truth = world->trueBasePose();
@@ -66,8 +65,8 @@ WorldDrives driveRoute(const std::string& scenario, const Options& options) {
     }
     if (progress.state != skills::Progress::State::kSucceeded) continue;
     ++out.reached;
-    const double path = robot.navigator().stats().global_plans > 0
-                            ? std::max(0.05, planning::pathLength(robot.navigator().globalPath()))
+    const double path = navigator.stats().global_plans > 0
+                            ? std::max(0.05, planning::pathLength(navigator.globalPath()))
                             : std::hypot(goal->x - from.x, goal->y - from.y);
     out.time_vs_ideal.push_back((world->time() - t0) / (path / max_speed));
   }

@@ -1,4 +1,4 @@
-// Object pose tracker figures (issue 6): over rendered mission-like views of each class (sim's
+// Object pose tracker figures: over rendered mission-like views of each class (sim's
 // Embree camera, the part in the tray among others, camera 0.4-1.0 m above it looking down or
 // obliquely), clicks by the simulated operator (sigma 2 px): pose errors in the camera frame,
 // acceptance, rejection of wrong initialisations, time, and the map-frame error after a

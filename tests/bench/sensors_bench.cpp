@@ -108,7 +108,7 @@ void runSensorsBench(const Options& options, std::vector<Figure>& figures) {
   figures.push_back({"embree_mrays_per_s", camera_fps.per_s * pixels / 1e6, "Mrays/s", ""});
   figures.push_back({"embree_bare_mrays_per_s", bare_fps.per_s * pixels / 1e6, "Mrays/s", ""});
   figures.push_back({"embree_bare_mrays_per_s_1core", bare_fps_1.per_s * pixels / 1e6, "Mrays/s",
-                     "~60 (DEPENDENCIES.md)"});
+                     "~60 (simpler scene)"});
   figures.push_back(
       {"embree_bare_mrays_per_cpu_s", bare_fps_1.per_cpu_s * pixels / 1e6, "Mrays/cpu-s", ""});
   figures.push_back({"camera_vs_bare_embree_ratio", camera_fps.per_s / bare_fps.per_s, "", ""});

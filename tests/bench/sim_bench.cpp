@@ -32,10 +32,10 @@ double idleRtf(sim::World& w, double sim_s, double* step_us) {
     if (i % 400 == 0) {  // every 4 s: a new base command and a new arm motion
       // Back and forth along the free strip by the start pose (x = -3.6), away from the parts.
       int phase = (i / 400) % 2;
-      w.setBaseVelocity(0.0, phase == 0 ? 0.6 : -0.6, phase == 0 ? 0.05 : -0.05);
+      w.setBaseVelocity({0.0, phase == 0 ? 0.6 : -0.6, phase == 0 ? 0.05 : -0.05});
       sim::JointTrajectory tr;
       tr.times_s = {3.0};
-      tr.positions_rad = {phase == 0 ? look : home};
+      tr.positions_rad = {sim::toArmConfig(phase == 0 ? look : home)};
       w.setArmTrajectory(tr);
     }
     w.step(dt);

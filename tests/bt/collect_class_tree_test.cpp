@@ -36,7 +36,7 @@ class ScriptedRobot final : public Robot {
   void cancelNavigation() override {}
   void startLookAtTable() override { arm_ = Progress::succeeded(); }
   void startGrasp(const Detection&) override {
-    // As SimRobot: a full cup cannot take another part.
+    // As the mission's robot: a full cup cannot take another part.
     arm_ = holding ? Progress::failed("grasp: already holding a part") : Progress::succeeded();
     if (!holding) ++grasps;
     holding = true;

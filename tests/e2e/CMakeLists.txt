@@ -8,4 +8,4 @@ evb_add_test_suite(evb_e2e_tests e2e
 evb_add_test_suite(evb_world_robot_tests e2e
   TIMEOUT 600
   SOURCES nav_world_test.cpp scenario_reach_test.cpp grasp_world_test.cpp search_world_test.cpp
-  LIBS evb_skills evb_sim)
+  LIBS evb_mission evb_sim)

@@ -15,9 +15,9 @@ namespace {
 // planner used to ignore the part for every link, and shoved the bracket off the tray.
 TEST(WorldGrasp, BracketIsPickedWithoutTheCameraHittingItsLeg) {
   testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
-  sim::World* world = setup.world.get();
-  SimRobot& robot = *setup.robot;
-  robot.teleportBase({0.4025, 1.0574, 0.0309});
+  sim::World* world = setup.world;
+  mission::KmrRobot& robot = *setup.robot;
+  setup.trial->teleportBase({0.4025, 1.0574, 0.0309});
   setup.step(0.5);
   std::map<std::string, Eigen::Vector3d> before;
   for (const sim::PartState& part : world->partStates()) before[part.id] = part.X_WO.translation();
@@ -31,8 +31,7 @@ TEST(WorldGrasp, BracketIsPickedWithoutTheCameraHittingItsLeg) {
   robot.startGrasp(target);
   Progress progress = robot.armProgress();
   for (double t = 0.0; t < 20.0 && progress.isRunning(); t += 0.01) {
-    world->step(0.01);
-    robot.update(0.01);
+    setup.trial->step(0.01);
     progress = robot.armProgress();
   }
   EXPECT_EQ(progress.state, Progress::State::kSucceeded) << progress.reason;

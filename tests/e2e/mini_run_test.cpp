@@ -4,7 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "server/run.h"
+#include "server/mission/run.h"
 
 namespace evb::server {
 namespace {

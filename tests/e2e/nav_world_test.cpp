@@ -33,8 +33,7 @@ class WorldNavigation : public ::testing::Test {
     robot->startNavigation(*goal);
     const double t0 = world->time();
     while (world->time() - t0 < limit_s) {
-      world->step(0.01);
-      robot->update(0.01);
+      setup_.trial->step(0.01);
       const Progress p = robot->navigationProgress();
       if (p.state == Progress::State::kSucceeded) {
         leg.reached = true;
@@ -67,8 +66,8 @@ class WorldNavigation : public ::testing::Test {
   }
 
   testing::WorldRobot setup_;
-  std::unique_ptr<sim::World>& world;
-  std::unique_ptr<SimRobot>& robot;
+  sim::World* world;
+  mission::KmrRobot* robot;
 };
 
 TEST_F(WorldNavigation, BottomSideAndItsBins) {
@@ -86,7 +85,7 @@ TEST_F(WorldNavigation, TopSideAndItsBinsAndAcross) {
 // Where case A seed 1 once wedged the base: a front corner 2 cm from the cover plate A bin, the
 // goal's yaw a turn into the bin away.
 TEST_F(WorldNavigation, LeavesAPoseWedgedAgainstABin) {
-  robot->teleportBase({-0.69, -1.66, -2.09});
+  setup_.trial->teleportBase({-0.69, -1.66, -2.09});
   driveRoute({"bottom_view_1", "place_cover_plate_a", "bottom_view_1"});
 }
 
@@ -95,7 +94,7 @@ TEST_F(WorldNavigation, LeavesAPoseWedgedAgainstABin) {
 // all fit from this very pose ("no_feasible_yaw"), and the goal used to fail at once, every time.
 // The base must back into room first.
 TEST_F(WorldNavigation, BacksIntoRoomWhereNoPathStartsFromThePose) {
-  robot->teleportBase({-0.89, -2.85, -0.10});
+  setup_.trial->teleportBase({-0.89, -2.85, -0.10});
   driveRoute({"place_cover_plate_a"});
 }
 

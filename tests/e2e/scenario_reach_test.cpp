@@ -14,8 +14,8 @@ class ScenarioReach : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(ScenarioReach, EveryPartHasACandidateBasePose) {
   testing::WorldRobot setup(GetParam(), 1, /*arm_at_look_at_table=*/true);
-  sim::World* world = setup.world.get();
-  SimRobot& robot = *setup.robot;
+  sim::World* world = setup.world;
+  mission::KmrRobot& robot = *setup.robot;
   for (const sim::PartState& part : world->partStates()) {
     Detection target;
     target.part_class = part.part_class;

@@ -22,36 +22,36 @@ std::set<std::string> ids(const std::vector<NamedPose>& poses) {
 
 TEST(WorldSearch, TheOperatorIsAskedOnlyWhereTheDepthImageShowsSomethingOfTheClass) {
   testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
-  SimRobot& robot = *setup.robot;
+  mission::KmrRobot& robot = *setup.robot;
   // Beside the five plates A: no bracket lies on this side of the tray.
-  robot.teleportBase(viewPose(*setup.world, "bottom_view_2"));
+  setup.trial->teleportBase(viewPose(*setup.world, "bottom_view_2"));
   setup.step(0.5);
 
   robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
   const Progress bracket = robot.detectionProgress();
   EXPECT_EQ(bracket.state, Progress::State::kFailed);
   EXPECT_NE(bracket.reason.find("depth image shows nothing"), std::string::npos) << bracket.reason;
-  EXPECT_EQ(robot.operatorRequests(), 0);
-  EXPECT_FALSE(robot.operatorRequest().has_value());
+  EXPECT_EQ(robot.desk().requests(), 0);
+  EXPECT_FALSE(robot.desk().request().has_value());
 
   robot.startDetection(sim::PartClass::kCoverPlateA, std::nullopt);
   EXPECT_TRUE(robot.detectionProgress().isRunning()) << robot.detectionProgress().reason;
-  ASSERT_TRUE(robot.operatorRequest().has_value());
-  EXPECT_EQ(robot.operatorRequest()->part_class, sim::PartClass::kCoverPlateA);
-  EXPECT_EQ(robot.operatorRequests(), 1);
+  ASSERT_TRUE(robot.desk().request().has_value());
+  EXPECT_EQ(robot.desk().request()->part_class, sim::PartClass::kCoverPlateA);
+  EXPECT_EQ(robot.desk().requests(), 1);
   robot.cancelDetection();
 }
 
 TEST(WorldSearch, ViewPointsGoFirstWhereTheDepthImagesShowedTheClass) {
   testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
-  SimRobot& robot = *setup.robot;
+  mission::KmrRobot& robot = *setup.robot;
   // Before any look, every view point is worth a look.
   EXPECT_EQ(robot.viewPoints(sim::PartClass::kBatteryModule).size(),
             setup.world->scenario().view_points.size());
 
   // One look from the top side, beside modules 5 and 6 (the search for brackets there
   // goes to the operator; it is cancelled).
-  robot.teleportBase(viewPose(*setup.world, "top_view_3"));
+  setup.trial->teleportBase(viewPose(*setup.world, "top_view_3"));
   setup.step(0.5);
   robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
   robot.cancelDetection();

@@ -1,5 +1,5 @@
 // The results table and report JSON summarise trials the way the paper's tables do.
-#include "server/mission_report.h"
+#include "server/mission/mission_report.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // evb_perception_bench: runs the perception benchmark suite alone and prints its figures (the same
-// suite `evbsort bench` runs). Usage: evb_perception_bench [--quick]
+// suite build/evbsort-bench runs). Usage: evb_perception_bench [--quick]
 #include <cstdio>
 #include <cstring>
 

@@ -97,7 +97,8 @@ struct TrayView {
   Eigen::Isometry3d X_CO_true = Eigen::Isometry3d::Identity();
 };
 
-/// The tray (floor top at z = 0.55, LAYOUT.md) on its table, parts, and the Embree camera.
+/// The tray (floor top at z = 0.55 m, as in the shipped scenarios) on its table, parts, and the
+/// Embree camera.
 class TrayScene {
  public:
   static constexpr double kFloorZ = 0.55;

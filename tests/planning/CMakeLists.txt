@@ -1,4 +1,4 @@
-# Planning suites. Arm tests (one block) and navigation tests (another block): append to yours.
+# Planning suites: the arm tests, then the navigation tests.
 evb_add_test_suite(evb_planning_arm_tests unit
   SOURCES
     kinematics_test.cpp

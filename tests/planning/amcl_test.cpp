@@ -71,7 +71,7 @@ TEST(AmclTest, ConvergesFromA30cmAnd10DegreeInitialError) {
 TEST(AmclTest, TracksWithCentimetreErrorFromAKnownStartAndIsFast) {
   AmclRun r = runAmcl(5, {}, 0.05, 0.03);
   EXPECT_LT(r.max_error_after_5s_m, 0.03);
-  // The budget is 5 ms per update with 1,000 particles; leave room for sanitizer builds.
+  // The budget is 5 ms per update with 1,000 particles; leave room for sanitizer builds.
   EXPECT_LT(r.mean_update_ms, 15.0);
 }
 

@@ -1,5 +1,5 @@
 // CollisionModel: allowed adjacent links, self-collision, the world, the safety margin, the held
-// part and ignored bodies, on the LAYOUT.md test scene.
+// part and ignored bodies, on the arm test scene.
 #include <gtest/gtest.h>
 
 #include <random>

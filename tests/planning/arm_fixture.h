@@ -1,4 +1,4 @@
-// Shared setup of the arm tests: the robot model, part geometry and the LAYOUT.md test scene.
+// Shared setup of the arm tests: the robot model, part geometry and the arm test scene.
 #pragma once
 
 #include <string>
@@ -11,7 +11,7 @@
 namespace evb::planning::testing {
 
 inline const Kinematics& testKinematics() {
-  static const Kinematics k = Kinematics::fromSourceRoot(EVB_SOURCE_ROOT);
+  static const Kinematics k = Kinematics(sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json"));
   return k;
 }
 inline const std::map<sim::PartClass, PartGeometry>& testGeometry() {

@@ -1,4 +1,4 @@
-// GraspPlanner and PlacePlanner on the LAYOUT.md test scene: complete grasps of the flat classes,
+// GraspPlanner and PlacePlanner on the arm test scene: complete grasps of the flat classes,
 // straight approach through the face normal (also of a tilted part), collision-free executed
 // segments, IsReachable by side, failure reasons, and a level release above the class's bin.
 #include <gtest/gtest.h>

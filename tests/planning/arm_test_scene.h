@@ -1,6 +1,7 @@
-// A workstation built from the numbers of /work/LAYOUT.md for the arm tests and the arm benchmark,
-// used until the scenario files (assets/scenarios/*.json) exist: table with tray, two KR500
-// blocks, four bins, enclosing walls and a few parts of every class on the tray.
+// A hand-built workstation for the arm tests and the arm benchmark, independent of the scenario
+// files: the reference 1.6 x 1.2 m tray (floor top at z = 0.55 m) on its table, two KR500 blocks at
+// the table's short ends, four 0.6 x 0.4 m bins at the corners, enclosing walls and a few parts of
+// every class on the tray (docs/scenario.md, "The workstation").
 #pragma once
 
 #include <cmath>

@@ -28,24 +28,24 @@ std::vector<ArmConfig> randomPath(std::mt19937& rng, int n) {
 
 void expectWithinLimits(const JointTrajectory& t, const ArmLimits& lim) {
   ASSERT_GE(t.times_s.size(), 2u);
-  EXPECT_EQ(t.positions.size(), t.times_s.size());
-  EXPECT_EQ(t.velocities.size(), t.times_s.size());
+  EXPECT_EQ(t.positions_rad.size(), t.times_s.size());
+  EXPECT_EQ(t.velocities_radps.size(), t.times_s.size());
   EXPECT_EQ(t.times_s.front(), 0.0);
-  EXPECT_TRUE(t.velocities.front().isZero());
-  EXPECT_TRUE(t.velocities.back().isZero());
+  EXPECT_TRUE(t.velocities_radps.front().isZero());
+  EXPECT_TRUE(t.velocities_radps.back().isZero());
   for (std::size_t k = 0; k < t.times_s.size(); ++k) {
     for (int j = 0; j < kArmDof; ++j)
-      ASSERT_LE(std::abs(t.velocities[k][j]), lim.max_velocity_radps[j] * (1 + 1e-9)) << k;
-    ASSERT_TRUE(testKinematics().withinLimits(t.positions[k], 1e-9));
+      ASSERT_LE(std::abs(t.velocities_radps[k][j]), lim.max_velocity_radps[j] * (1 + 1e-9)) << k;
+    ASSERT_TRUE(testKinematics().withinLimits(t.positions_rad[k], 1e-9));
     if (k == 0) continue;
     const double dt = t.times_s[k] - t.times_s[k - 1];
     ASSERT_GT(dt, 0.0);
     for (int j = 0; j < kArmDof; ++j) {
       // Sampled accelerations and position-derived speeds stay inside the limits too.
-      ASSERT_LE(std::abs(t.velocities[k][j] - t.velocities[k - 1][j]) / dt,
+      ASSERT_LE(std::abs(t.velocities_radps[k][j] - t.velocities_radps[k - 1][j]) / dt,
                 lim.max_accel_radps2[j] * 1.02)
           << "sample " << k << " joint " << j;
-      ASSERT_LE(std::abs(t.positions[k][j] - t.positions[k - 1][j]) / dt,
+      ASSERT_LE(std::abs(t.positions_rad[k][j] - t.positions_rad[k - 1][j]) / dt,
                 lim.max_velocity_radps[j] * 1.01);
     }
   }
@@ -61,8 +61,8 @@ TEST(TrajectoryTiming, RandomPathsNeverExceedVelocityOrAccelerationLimits) {
       options.max_blend_rad = blend;
       const JointTrajectory t = timing.time(path, options);
       expectWithinLimits(t, timing.limits());
-      EXPECT_LT((t.positions.front() - path.front()).norm(), 1e-12);
-      EXPECT_LT((t.positions.back() - path.back()).norm(), 1e-12);
+      EXPECT_LT((t.positions_rad.front() - path.front()).norm(), 1e-12);
+      EXPECT_LT((t.positions_rad.back() - path.back()).norm(), 1e-12);
     }
   }
 }
@@ -77,7 +77,7 @@ TEST(TrajectoryTiming, StoppingAtCornersPassesThroughEveryWaypoint) {
   const JointTrajectory t = timing.time(path, options);
   for (const auto& w : path) {
     double nearest = 1e9;
-    for (const auto& q : t.positions) nearest = std::min(nearest, (q - w).norm());
+    for (const auto& q : t.positions_rad) nearest = std::min(nearest, (q - w).norm());
     EXPECT_LT(nearest, 1e-3);
   }
   // With blends the trajectory cuts the corners by at most the blend reach.
@@ -86,7 +86,7 @@ TEST(TrajectoryTiming, StoppingAtCornersPassesThroughEveryWaypoint) {
   expectWithinLimits(blended, timing.limits());
   for (std::size_t k = 1; k + 1 < path.size(); ++k) {
     double nearest = 1e9;
-    for (const auto& q : blended.positions) nearest = std::min(nearest, (q - path[k]).norm());
+    for (const auto& q : blended.positions_rad) nearest = std::min(nearest, (q - path[k]).norm());
     EXPECT_LE(nearest, 0.1);
   }
 }
@@ -119,7 +119,7 @@ TEST(TrajectoryTiming, OneJointMoveTakesTheTrapezoidTime) {
   const double expected = 2.0 / v + v / acc;
   EXPECT_NEAR(t.duration_s(), expected, 0.01 * expected);
   double peak = 0.0;
-  for (const auto& qd : t.velocities) peak = std::max(peak, qd[3]);
+  for (const auto& qd : t.velocities_radps) peak = std::max(peak, qd[3]);
   EXPECT_NEAR(peak, v, 0.01 * v);
   // positionAt interpolates between samples and holds the ends.
   EXPECT_LT((t.positionAt(-1.0) - a).norm(), 1e-12);
@@ -127,7 +127,7 @@ TEST(TrajectoryTiming, OneJointMoveTakesTheTrapezoidTime) {
   EXPECT_NEAR(t.positionAt(0.5 * t.duration_s())[3], 1.0, 1e-3);
 }
 
-TEST(TrajectoryTiming, DegenerateAndSimConversion) {
+TEST(TrajectoryTiming, DegenerateTrajectoriesAndTheEndsOfOne) {
   const TrajectoryTiming timing(testKinematics().limits());
   EXPECT_TRUE(timing.time({}).empty());
   const JointTrajectory one = timing.time({ArmConfig::Constant(0.1), ArmConfig::Constant(0.1)});
@@ -136,12 +136,11 @@ TEST(TrajectoryTiming, DegenerateAndSimConversion) {
   ArmConfig b = ArmConfig::Zero();
   b[0] = 0.5;
   const JointTrajectory t = timing.time({ArmConfig::Zero(), b});
-  const sim::JointTrajectory s = toSimTrajectory(t);
-  ASSERT_EQ(s.times_s.size(), t.times_s.size());
-  ASSERT_EQ(s.positions_rad.size(), t.positions.size());
-  ASSERT_EQ(s.positions_rad[3].size(), 7u);
-  EXPECT_EQ(s.positions_rad.back()[0], 0.5);
-  EXPECT_EQ(s.velocities_radps[5][0], t.velocities[5][0]);
+  ASSERT_EQ(t.positions_rad.size(), t.times_s.size());
+  ASSERT_EQ(t.velocities_radps.size(), t.times_s.size());
+  EXPECT_EQ(t.positions_rad.back()[0], 0.5);
+  EXPECT_EQ(t.positionAt(t.duration_s() + 1.0)[0], 0.5);
+  EXPECT_EQ(t.positionAt(-1.0)[0], 0.0);
 }
 
 }  // namespace

@@ -13,7 +13,8 @@ namespace evb::planning {
 namespace {
 
 const Kinematics& kin() {
-  static const Kinematics k = Kinematics::fromSourceRoot(EVB_SOURCE_ROOT);
+  static const Kinematics k = Kinematics(
+      sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json"));
   return k;
 }
 
@@ -169,19 +170,22 @@ TEST(Kinematics, MedianIkTimeIsWellBelowAMillisecond) {
   EXPECT_LT(ms[ms.size() / 2], 1.0);
 }
 
-TEST(Kinematics, MissingFilesThrowPlanningErrorNamingTheFile) {
-  try {
-    Kinematics("/nonexistent/robot.urdf", "/nonexistent/robot.json");
-    FAIL();
-  } catch (const PlanningError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/robot.urdf"), std::string::npos);
+TEST(Kinematics, TakesTheArmChainAndItsLimitsFromTheRobotModel) {
+  const sim::RobotModel robot =
+      sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json");
+  const Kinematics& k = kin();
+  ASSERT_EQ(k.jointNames().size(), static_cast<std::size_t>(kArmDof));
+  for (int j = 0; j < kArmDof; ++j) {
+    EXPECT_EQ(k.jointNames()[j], robot.armJoints()[j]);
+    EXPECT_EQ(k.limits().lower_rad[j], robot.armLower()[j]);
+    EXPECT_EQ(k.limits().max_accel_radps2[j], robot.armMaxAccel()[j]);
   }
-  try {
-    Kinematics(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.urdf", "/nonexistent/l.json");
-    FAIL();
-  } catch (const PlanningError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/l.json"), std::string::npos);
-  }
+  // The same FK as the simulator's model of the robot, to rounding.
+  const std::vector<double> q = {0.3, -0.5, 0.2, 1.1, -0.4, 0.6, 0.1};
+  const Eigen::Isometry3d X_BE_sim = robot.framePoseInBase("suction_cup", q);
+  const Eigen::Isometry3d X_BE = k.toolPose(sim::toArmConfig(q));
+  EXPECT_LT((X_BE.translation() - X_BE_sim.translation()).norm(), 1e-12);
+  EXPECT_LT((X_BE.linear() - X_BE_sim.linear()).norm(), 1e-12);
 }
 
 }  // namespace

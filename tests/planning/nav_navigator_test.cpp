@@ -18,7 +18,7 @@ std::shared_ptr<const OccupancyMap> workstationMap() {
 
 NavigatorConfig realRobotConfig() {
   NavigatorConfig c;
-  c.robot = loadNavRobotParams(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json");
+  c.robot = navRobotParams(sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json"));
   return c;
 }
 

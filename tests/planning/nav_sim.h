@@ -1,6 +1,7 @@
-// Test-only 2D simulation for the navigation suites and the benchmark: a workstation laid out per
-// LAYOUT.md as boxes and cylinders, its rasterised occupancy grid, an analytic laser ray-caster and
-// a kinematic holonomic base with acceleration limits and drifting odometry. Not the real World.
+// Test-only 2D simulation for the navigation suites and the benchmark: the workstation of the
+// shipped scenarios (table in the middle, KR500s at its short ends, a bin at each corner) as boxes
+// and cylinders, its rasterised occupancy grid, an analytic laser ray-caster and a kinematic
+// holonomic base with acceleration limits and drifting odometry. Not the real World.
 #pragma once
 
 #include <functional>

@@ -5,7 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 
-#include "server/api.h"
+#include "server/api/api.h"
 #include "tests/server/server_fixture.h"
 
 namespace evb::server::testing {

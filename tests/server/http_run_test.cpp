@@ -144,6 +144,21 @@ TEST(HttpRun, AWebOperatorRunIsWatchedAnsweredAndRecorded) {
       EXPECT_EQ(error["where"], c.where);
     }
   }
+  // Well-formed clicks on no part: the tracker's verdict comes back with its quality figures in
+  // their units (the projection error is ViSP's mean edge angle, in degrees, not pixels).
+  httplib::Result wrong = client.Post(
+      points_url.c_str(), json{{"frame", frame}, {"points", points}}.dump(), "application/json");
+  ASSERT_TRUE(wrong);
+  EXPECT_EQ(wrong->status, 422) << wrong->body;
+  const json wrong_error = errorOf(wrong);
+  EXPECT_EQ(wrong_error["code"], "rejected");
+  const json outcome = bodyOf(wrong).value("outcome", json::object());
+  EXPECT_FALSE(outcome.value("accepted", true)) << wrong->body;
+  EXPECT_FALSE(outcome.contains("projection_error_px")) << outcome.dump();
+  ASSERT_TRUE(outcome.contains("projection_error_deg")) << outcome.dump();
+  EXPECT_GE(outcome["projection_error_deg"].get<double>(), 0.0);
+  EXPECT_LE(outcome["projection_error_deg"].get<double>(), 90.0);
+  EXPECT_TRUE(pendingRequest(client, id, 1.0)["pending"].get<bool>());
   httplib::Result malformed = client.Post(points_url.c_str(), "{\"frame\": ", "application/json");
   ASSERT_TRUE(malformed);
   EXPECT_EQ(malformed->status, 400);

@@ -1,6 +1,6 @@
 // The SQLite results store: rows survive reopening, unfinished runs read as interrupted, a killed
 // writer keeps what it committed, reports are rebuilt from parts, summaries have the right numbers.
-#include "server/results_store.h"
+#include "server/store/results_store.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -14,9 +14,9 @@
 #include <string>
 #include <thread>
 
-#include "server/http_server.h"
-#include "server/results_store.h"
-#include "server/run_manager.h"
+#include "server/api/http_server.h"
+#include "server/store/results_store.h"
+#include "server/api/run_manager.h"
 // After Eigen (via run.h): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include <httplib.h>
 

@@ -31,7 +31,8 @@ TEST(RobotModel, UrdfLoadsWithTheIiwaJointsAndLimits) {
   EXPECT_NEAR(r.link("base_link").mass_kg, 390.0, 1e-9);
   EXPECT_DOUBLE_EQ(r.baseLimits().max_linear_speed_mps, 0.9);
   EXPECT_DOUBLE_EQ(r.gripper().payload_kg, 10.0);
-  // Frames where LAYOUT.md puts them.
+  // Frames where the KMR iiwa has them: the arm's base 0.70 m up on the platform, the suction
+  // plane 0.09 m out from the flange.
   std::vector<double> zero(7, 0.0);
   Eigen::Isometry3d X_B0 = r.framePoseInBase("iiwa_link_0", zero);
   EXPECT_LT((X_B0.translation() - Eigen::Vector3d(0.363, -0.184, 0.70)).norm(), 1e-9);

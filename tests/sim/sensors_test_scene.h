@@ -1,6 +1,7 @@
-// A hand-built SceneGeometry of the workstation (per /work/LAYOUT.md) for the sensor tests and the
-// sensors benchmark: floor, walls, table + tray, two KR500 blocks, four bins, parts on the tray and
-// a simplified robot. Independent of sim::World on purpose.
+// A hand-built SceneGeometry of the reference workstation (docs/scenario.md, "The workstation")
+// for the sensor tests and the sensors benchmark: floor, walls, table + 1.6 x 1.2 m tray, two
+// KR500 blocks, four bins, parts on the tray and a simplified robot. Independent of sim::World on
+// purpose.
 #pragma once
 
 #include <Eigen/Geometry>

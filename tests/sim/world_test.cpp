@@ -198,9 +198,9 @@ TEST(World, HeldPartFollowsTheCupWithinAMillimetreAndFallsWhenReleased) {
   q1[0] += 0.6;
   q1[3] -= 0.3;
   q2[1] += 0.3;
-  tr.positions_rad = {q1, q2};
+  tr.positions_rad = {toArmConfig(q1), toArmConfig(q2)};
   w->setArmTrajectory(tr);
-  w->setBaseVelocity(0.3, 0.1, 0.2);
+  w->setBaseVelocity({0.3, 0.1, 0.2});
   double worst = 0.0;
   for (int i = 0; i < 200; ++i) {
     w->step(0.01);
@@ -211,7 +211,7 @@ TEST(World, HeldPartFollowsTheCupWithinAMillimetreAndFallsWhenReleased) {
   EXPECT_TRUE(w->armTrajectoryDone());
   EXPECT_LT(worst, 1e-3);
   for (std::size_t j = 0; j < q2.size(); ++j) EXPECT_NEAR(w->armJointPositions()[j], q2[j], 1e-9);
-  w->setBaseVelocity(0, 0, 0);
+  w->setBaseVelocity({0, 0, 0});
   double z_release = w->partState("battery_module_1")->X_WO.translation().z();
   w->setVacuum(false);
   EXPECT_FALSE(w->isHolding());
@@ -243,15 +243,15 @@ TEST(World, BaseNeverExceedsItsSpeedAndAccelerationLimits) {
   const BaseLimits& lim = w->robot().baseLimits();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
-  BaseVelocity prev = w->baseVelocity();
+  BaseTwist prev = w->baseVelocity();
   double max_v = 0, max_w = 0, max_a = 0, max_alpha = 0;
   const double dt = 0.01;
   for (int i = 0; i < 1000; ++i) {
-    if (i % 50 == 0) w->setBaseVelocity(u(rng), u(rng), u(rng));
+    if (i % 50 == 0) w->setBaseVelocity({u(rng), u(rng), u(rng)});
     Pose2 p0 = w->trueBasePose();
     w->step(dt);
     Pose2 p1 = w->trueBasePose();
-    BaseVelocity v = w->baseVelocity();
+    BaseTwist v = w->baseVelocity();
     max_v = std::max(max_v, std::hypot(v.vx, v.vy));
     max_w = std::max(max_w, std::abs(v.wz));
     // World-frame velocity change over the tick (body-frame vectors rotated to W).
@@ -277,7 +277,7 @@ TEST(World, BaseNeverExceedsItsSpeedAndAccelerationLimits) {
 
 TEST(World, OdometryDriftsFromTheTruthButStaysClose) {
   auto w = makeWorld("mini", 5);
-  w->setBaseVelocity(0.5, 0.0, 0.1);
+  w->setBaseVelocity({0.5, 0.0, 0.1});
   w->step(10.0);
   Pose2 t = w->trueBasePose(), o = w->odometry();
   double err = std::hypot(t.x - o.x, t.y - o.y);
@@ -288,12 +288,12 @@ TEST(World, OdometryDriftsFromTheTruthButStaysClose) {
 WorldSnapshot runScript(std::uint64_t seed) {
   auto w = makeWorld("mini", seed);
   w->setPartPose("cover_plate_b_1", poseAt(1.6, 1.9, 0.7, 0.1));
-  w->setBaseVelocity(0.4, -0.2, 0.3);
+  w->setBaseVelocity({0.4, -0.2, 0.3});
   JointTrajectory tr;
   std::vector<double> q = w->armJointPositions();
   q[0] += 0.5;
   tr.times_s = {1.0};
-  tr.positions_rad = {q};
+  tr.positions_rad = {toArmConfig(q)};
   w->setArmTrajectory(tr);
   for (int i = 0; i < 150; ++i) w->step(0.01);
   return w->snapshot();
@@ -345,7 +345,7 @@ TEST(World, SceneGeometryBumpsVersionsOnlyForBodiesThatMoved) {
   auto w = makeWorld("mini");
   std::map<std::string, std::uint64_t> v0;
   for (const SceneBody& b : w->sceneGeometry().bodies) v0[b.name] = b.pose_version;
-  w->setBaseVelocity(0.2, 0.0, 0.0);
+  w->setBaseVelocity({0.2, 0.0, 0.0});
   w->step(0.1);
   std::map<std::string, std::uint64_t> v1;
   for (const SceneBody& b : w->sceneGeometry().bodies) v1[b.name] = b.pose_version;
@@ -368,7 +368,7 @@ TEST(World, ArmTrajectoryIsFollowedAndClampedToTheJointLimits) {
   target[1] = 3.0;  // beyond the 120 deg limit of joint 2
   JointTrajectory tr;
   tr.times_s = {0.5, 3.0};
-  tr.positions_rad = {q, target};
+  tr.positions_rad = {toArmConfig(q), toArmConfig(target)};
   w->setArmTrajectory(tr);
   double max_q2 = 0;
   for (int i = 0; i < 350; ++i) {
@@ -379,7 +379,7 @@ TEST(World, ArmTrajectoryIsFollowedAndClampedToTheJointLimits) {
   EXPECT_NEAR(w->armJointPositions()[1], w->robot().armUpper()[1], 1e-9);
   JointTrajectory bad;
   bad.times_s = {1.0, 0.5};
-  bad.positions_rad = {q, q};
+  bad.positions_rad = {toArmConfig(q), toArmConfig(q)};
   EXPECT_THROW(w->setArmTrajectory(bad), std::invalid_argument);
 }
 

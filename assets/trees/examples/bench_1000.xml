@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- 1,000 built-in nodes (nested Sequence/Fallback/Parallel and decorators over AlwaysSuccess/AlwaysFailure); every node is ticked by each root tick. Used by evbsort bench (bt_ticks_per_s) and evbsort tree bench. -->
+<!-- 1,000 built-in nodes (nested Sequence/Fallback/Parallel and decorators over AlwaysSuccess/AlwaysFailure); every node is ticked by each root tick. Used by evbsort-bench (bt_ticks_per_s) and evbsort tree bench. -->
 <root BTCPP_format="4" main_tree_to_execute="Bench">
   <BehaviorTree ID="Bench">
     <Sequence>

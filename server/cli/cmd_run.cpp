@@ -1,0 +1,184 @@
+// `evbsort run`: headless trials of a scenario with the simulated operator; prints the results
+// table of the paper's form, writes the report JSON and records everything in the results store.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "server/cli/commands.h"
+#include "server/mission/mission_report.h"
+#include "server/store/results_store.h"
+#include "server/mission/run.h"
+
+namespace evb::server {
+namespace {
+
+struct RunOptions {
+  std::string scenario = "case_a";
+  int trials = 1;
+  std::uint64_t seed = 1;
+  double operator_faults = 0.0;
+  std::string report_path;
+  std::string db_path = "evbsort.db";
+  bool quiet = false;
+};
+
+// Collects a run's events on its thread; the main thread drains them into the store.
+class EventBuffer {
+ public:
+  void push(const RunEvent& event) {
+    std::lock_guard lock(mutex_);
+    events_.push_back(event);
+  }
+  std::vector<RunEvent> drain() {
+    std::lock_guard lock(mutex_);
+    std::vector<RunEvent> out;
+    out.swap(events_);
+    return out;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<RunEvent> events_;
+};
+
+void flushEvents(ResultsStore& store, const std::string& run_id, int trial, EventBuffer& buffer,
+                 std::uint64_t& sequence) {
+  std::vector<StoredEvent> stored;
+  for (const RunEvent& event : buffer.drain()) {
+    stored.push_back({++sequence, trial, event.sim_time_s, event.type, event.json});
+  }
+  if (!stored.empty()) store.appendEvents(run_id, stored);
+}
+
+int runTrials(const RunOptions& options, const GlobalOptions& globals) {
+  if (options.trials < 1) throw std::invalid_argument("--trials must be at least 1");
+  if (options.operator_faults < 0.0 || options.operator_faults > 1.0) {
+    throw std::invalid_argument("--operator-faults must be a probability in [0, 1]");
+  }
+  ResultsStore store(options.db_path);
+  RunRecord record;
+  record.scenario = options.scenario;
+  for (int i = 0; i < options.trials; ++i) record.seeds.push_back(options.seed + i);
+  record.operator_mode = "auto";
+  record.operator_fault_probability = options.operator_faults;
+  record.source = "run";
+  const std::string run_id = store.beginRun(record);
+  const bool terminal = isatty(STDERR_FILENO) != 0 && !options.quiet;
+
+  MissionReport report;
+  std::uint64_t event_sequence = 0;
+  std::string final_status = "finished";
+  std::string failure;
+  for (int trial = 0; trial < options.trials; ++trial) {
+    RunConfig config;
+    config.scenario = options.scenario;
+    config.seed = options.seed + trial;
+    config.operator_mode = OperatorMode::kAuto;
+    config.operator_fault_probability = options.operator_faults;
+    config.source_root = globals.source_root;
+    std::unique_ptr<Run> run;
+    try {
+      run = std::make_unique<Run>(run_id + "." + std::to_string(trial + 1), config);
+    } catch (...) {
+      store.finishRun(run_id, "failed", "", "could not create the run");
+      throw;
+    }
+    if (trial == 0) {
+      report.scenario = options.scenario;
+      report.class_order = run->classOrder();
+    }
+    EventBuffer buffer;
+    const int listener = run->addEventListener([&buffer](const RunEvent& e) { buffer.push(e); });
+    run->start();
+    std::fprintf(stderr, "trial %d/%d (seed %llu) started\n", trial + 1, options.trials,
+                 static_cast<unsigned long long>(config.seed));
+    while (true) {
+      auto snapshot = run->snapshot();
+      const bool done = snapshot && (snapshot->status == RunStatus::kFinished ||
+                                     snapshot->status == RunStatus::kStopped ||
+                                     snapshot->status == RunStatus::kFailed);
+      flushEvents(store, run_id, trial + 1, buffer, event_sequence);
+      if (snapshot) {
+        store.updateProgress(run_id, done ? "running" : toString(snapshot->status),
+                             snapshot->sim_time_s, snapshot->wall_time_s, snapshot->parts_placed,
+                             snapshot->parts_total);
+        if (terminal) {
+          std::fprintf(stderr, "\r  placed %2d/%2d  sim %7.1f s  wall %6.1f s  rtf %5.1f  %-40.40s",
+                       snapshot->parts_placed, snapshot->parts_total, snapshot->sim_time_s,
+                       snapshot->wall_time_s, snapshot->realtime_factor_measured,
+                       snapshot->current_node.c_str());
+        }
+      }
+      if (done) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    run->wait();
+    run->removeEventListener(listener);
+    flushEvents(store, run_id, trial + 1, buffer, event_sequence);
+    if (terminal) std::fprintf(stderr, "\n");
+    const auto snapshot = run->snapshot();
+    TrialResult result = run->trialResult();
+    for (const PartResult& part : result.parts) {
+      store.recordPart(
+          run_id, {trial + 1, part.id, part.part_class, part.outcome, part.attempts, part.time_s});
+    }
+    MissionReport one = report;
+    one.trials = {result};
+    const nlohmann::json trial_json = nlohmann::json::parse(toJson(one))["trials"][0];
+    store.recordTrial(run_id, trial + 1, trial_json.dump());
+    int placed = 0;
+    for (const auto& [name, cls] : result.classes) placed += cls.placed;
+    std::fprintf(stderr, "trial %d: %d/%zu parts placed, sim %.1f min, wall %.1f s%s%s\n",
+                 trial + 1, placed, result.parts.size(), result.sim_time_s / 60.0,
+                 result.wall_time_s, snapshot && snapshot->failure ? ", failed: " : "",
+                 snapshot && snapshot->failure ? snapshot->failure->c_str() : "");
+    if (snapshot && snapshot->status == RunStatus::kFailed) {
+      final_status = "failed";
+      failure = snapshot->failure.value_or("");
+    }
+    report.trials.push_back(std::move(result));
+  }
+  const std::string report_json = toJson(report);
+  store.finishRun(run_id, final_status, report_json, failure);
+  std::cout << formatResultsTable(report) << std::flush;
+  std::cout << "results stored as run " << run_id << " in " << options.db_path << '\n';
+  if (!options.report_path.empty()) {
+    std::ofstream out(options.report_path);
+    if (!out) throw std::runtime_error("cannot write the report to " + options.report_path);
+    out << report_json << '\n';
+    std::cout << "report written to " << options.report_path << '\n';
+  }
+  return final_status == "finished" ? 0 : 1;
+}
+
+}  // namespace
+
+void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) {
+  auto options = std::make_shared<RunOptions>();
+  CLI::App* command =
+      app.add_subcommand("run", "Run headless trials with the simulated operator; print results");
+  command->add_option("--scenario", options->scenario, "case_a, case_b, mini, or a scenario path")
+      ->capture_default_str();
+  command->add_option("--trials", options->trials, "Number of trials (seeds S, S+1, ...)")
+      ->capture_default_str();
+  command->add_option("--seed", options->seed, "Seed of the first trial")->capture_default_str();
+  command
+      ->add_option("--operator-faults", options->operator_faults,
+                   "Probability that the simulated operator answers wrongly")
+      ->capture_default_str();
+  command->add_option("--report", options->report_path, "Write the report JSON to this file");
+  command->add_option("--db", options->db_path, "Results store (SQLite)")->capture_default_str();
+  command->add_flag("--quiet", options->quiet, "No progress line");
+  command->callback([&globals, &action, options] {
+    action = [&globals, options] { return runTrials(*options, globals); };
+  });
+}
+
+}  // namespace evb::server

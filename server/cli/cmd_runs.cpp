@@ -1,0 +1,120 @@
+// `evbsort runs list` and `evbsort runs show ID`: read past runs back from the results store.
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "server/cli/commands.h"
+#include "server/store/results_store.h"
+
+namespace evb::server {
+namespace {
+
+using nlohmann::json;
+
+std::string seedsText(const std::vector<std::uint64_t>& seeds) {
+  if (seeds.empty()) return "-";
+  if (seeds.size() == 1) return std::to_string(seeds.front());
+  return std::to_string(seeds.front()) + ".." + std::to_string(seeds.back());
+}
+
+// The results table in the form of the paper's Tables 1 and 2.
+void printResults(const json& report) {
+  const json summary = report.value("summary", json::object());
+  std::printf("%-16s %8s %9s %14s %12s\n", "class", "placed", "success", "time mean (s)",
+              "time std (s)");
+  const json classes = summary.value("classes", json::object());
+  for (const auto& [name, c] : classes.items()) {
+    const int placed = c.value("placed", 0);
+    const int total = c.value("total", 0);
+    std::printf("%-16s %4d/%-3d %8.1f%% %14.1f %12.1f\n", name.c_str(), placed, total,
+                total > 0 ? 100.0 * placed / total : 0.0, c.value("time_s_mean", 0.0),
+                c.value("time_s_std", 0.0));
+  }
+  const int placed = summary.value("placed", 0);
+  const int total = summary.value("total", 0);
+  std::printf("%-16s %4d/%-3d %8.1f%% %14.1f   (mean sim time per trial)\n", "total", placed, total,
+              total > 0 ? 100.0 * placed / total : 0.0, summary.value("sim_time_s_mean", 0.0));
+}
+
+}  // namespace
+
+void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& action) {
+  struct Options {
+    std::string db = "evbsort.db";
+    std::string id;
+    bool json = false;
+    int limit = 50;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* command = app.add_subcommand("runs", "List or show past runs from the results store");
+  command->require_subcommand(1);
+  command->add_option("--db", options->db, "SQLite results store")->capture_default_str();
+  CLI::App* list = command->add_subcommand("list", "List past runs, newest first");
+  list->add_option("--limit", options->limit, "At most this many")->capture_default_str();
+  list->add_option("--db", options->db, "SQLite results store");
+  CLI::App* show = command->add_subcommand("show", "Show one run: results table and parts");
+  show->add_option("id", options->id, "Run id")->required();
+  show->add_flag("--json", options->json, "Print the report JSON instead");
+  show->add_option("--db", options->db, "SQLite results store");
+
+  auto open = [options]() {
+    if (!std::filesystem::exists(options->db)) {
+      throw std::runtime_error("no results store at " + options->db + " (use --db)");
+    }
+    return std::make_unique<ResultsStore>(options->db);
+  };
+  list->callback([&action, options, open] {
+    action = [options, open]() -> int {
+      auto store = open();
+      const std::vector<StoredRun> runs = store->listRuns(options->limit);
+      std::printf("%-5s %-12s %-9s %-6s %-11s %-8s %10s  %s\n", "id", "scenario", "seeds", "op",
+                  "status", "placed", "sim time", "created");
+      for (const StoredRun& run : runs) {
+        std::printf("%-5s %-12s %-9s %-6s %-11s %3d/%-4d %9.1fs  %s\n", run.id.c_str(),
+                    run.record.scenario.c_str(), seedsText(run.record.seeds).c_str(),
+                    run.record.operator_mode.c_str(), run.status.c_str(), run.parts_placed,
+                    run.parts_total, run.sim_time_s, run.created_at.c_str());
+      }
+      if (runs.empty()) std::printf("(no runs in %s)\n", options->db.c_str());
+      return 0;
+    };
+  });
+  show->callback([&action, options, open] {
+    action = [options, open]() -> int {
+      auto store = open();
+      const std::optional<StoredRun> run = store->run(options->id);
+      if (!run) {
+        std::cerr << "evbsort runs show: no run '" << options->id << "' in " << options->db << '\n';
+        return 1;
+      }
+      const json report = json::parse(store->runReport(options->id).value_or("{}"));
+      if (options->json) {
+        std::cout << report.dump(2) << std::endl;
+        return 0;
+      }
+      std::printf("run %s: scenario %s, seeds %s, operator %s, %s (%s .. %s)\n", run->id.c_str(),
+                  run->record.scenario.c_str(), seedsText(run->record.seeds).c_str(),
+                  run->record.operator_mode.c_str(), run->status.c_str(), run->created_at.c_str(),
+                  run->finished_at.empty() ? "-" : run->finished_at.c_str());
+      if (!run->failure.empty()) std::printf("failure: %s\n", run->failure.c_str());
+      std::printf("sim time %.1f s, wall time %.1f s, %d trial(s), %lld events\n\n",
+                  run->sim_time_s, run->wall_time_s, run->trials,
+                  static_cast<long long>(store->eventCount(run->id)));
+      printResults(report);
+      const std::vector<StoredPart> parts = store->parts(run->id);
+      if (!parts.empty()) {
+        std::printf("\n%-5s %-22s %-16s %-14s %8s %9s\n", "trial", "part", "class", "outcome",
+                    "attempts", "time (s)");
+        for (const StoredPart& part : parts) {
+          std::printf("%-5d %-22s %-16s %-14s %8d %9.1f\n", part.trial, part.part_id.c_str(),
+                      part.part_class.c_str(), part.outcome.c_str(), part.attempts, part.time_s);
+        }
+      }
+      return 0;
+    };
+  });
+}
+
+}  // namespace evb::server

@@ -1,0 +1,121 @@
+// The KMR iiwa's Robot: the pieces wired together, and the few actions that need more than one.
+#include "server/mission/kmr_robot.h"
+
+#include "perception/tracker.h"
+#include "server/mission/mission_log.h"
+#include "server/mission/part_ledger.h"
+#include "server/mission/robot_io.h"
+
+namespace evb::mission {
+namespace {
+
+planning::NavigatorConfig navigatorConfig(const sim::RobotModel& robot, const SeedStreams& seeds) {
+  planning::NavigatorConfig config;
+  config.robot = planning::navRobotParams(robot);
+  config.amcl.seed = seeds.seed(SeedStream::kLocalisation);
+  return config;
+}
+
+}  // namespace
+
+KmrRobot::KmrRobot(RobotIo& io, const CellKnowledge& cell, const SeedStreams& seeds,
+                   PartLedger& ledger, KmrRobotOptions options)
+    : io_(io),
+      scenario_(cell.scenario),
+      ledger_(ledger),
+      planners_(io, cell.robot, cell.scenario.catalog_file, seeds,
+                ArmPlannersOptions{options.arm_plan_time_limit_s}),
+      tracker_(std::make_unique<perception::Tracker>(options.models_dir)),
+      navigation_(io, cell.map, navigatorConfig(cell.robot, seeds), options.navigation),
+      arm_(io),
+      search_(cell.scenario, planners_.kinematics(), *tracker_, io.cameraIntrinsics()),
+      grasp_(io, arm_, planners_, navigation_, search_, ledger, held_),
+      place_(cell.scenario, io, arm_, planners_, navigation_, ledger, held_),
+      detection_(io, *tracker_, planners_.kinematics(), navigation_, search_, ledger,
+                 options.max_operator_answers) {
+  navigation_.relocalise(scenario_.start_pose, 0.05, 0.03);
+}
+
+KmrRobot::~KmrRobot() = default;
+
+void KmrRobot::update() {
+  navigation_.update();
+  arm_.update();
+  grasp_.watchHeldPart();
+}
+
+std::vector<skills::NamedPose> KmrRobot::viewPoints(std::optional<sim::PartClass> for_class) const {
+  return search_.viewPoints(for_class);
+}
+
+std::vector<skills::NamedPose> KmrRobot::candidateBasePoses() const {
+  std::vector<skills::NamedPose> poses;
+  for (const auto& [id, candidate] : scenario_.candidate_base_poses) {
+    poses.push_back({id, candidate.pose});
+  }
+  return poses;
+}
+
+std::optional<sim::Pose2> KmrRobot::namedBasePose(const std::string& id) const {
+  if (const sim::BinSpec* bin = scenario_.bin(id)) return scenario_.basePose(bin->place_pose_id);
+  return scenario_.basePose(id);
+}
+
+void KmrRobot::startLookAtTable() {
+  arm_.begin("look_at_table");
+  const sim::ArmConfig goal = sim::toArmConfig(scenario_.look_at_table_rad);
+  if ((io_.armJointPositions() - goal).cwiseAbs().maxCoeff() < 1e-3) return;  // already there
+  std::string failure;
+  if (auto trajectory = planners_.planTo(goal, navigation_.estimate(), "look_at_table", &failure)) {
+    arm_.queueTrajectory(std::move(*trajectory));
+  } else {
+    arm_.fail(failure);
+  }
+}
+
+bool KmrRobot::isReachable(const skills::Detection& target) {
+  return grasp_.isReachableFrom(target, navigation_.estimate());
+}
+
+bool KmrRobot::isReachableFrom(const skills::Detection& target, const sim::Pose2& base) {
+  return grasp_.isReachableFrom(target, base);
+}
+
+bool KmrRobot::isHolding() const { return io_.vacuumHolding(); }
+
+std::optional<std::string> KmrRobot::binOfHeldPart() const {
+  // As Place sees it: a part stuck on the cup after a release is not carried any more.
+  if (!io_.vacuumHolding() || !held_.carrying()) return std::nullopt;
+  for (const sim::BinSpec& bin : scenario_.bins) {
+    if (bin.part_class == held_.part_class) return bin.id;
+  }
+  return std::nullopt;
+}
+
+void KmrRobot::startDetection(sim::PartClass part_class,
+                              const std::optional<skills::Detection>& prior) {
+  detection_.start(part_class, prior);
+}
+
+void KmrRobot::giveUpPart(const std::string& part_id, sim::PartClass part_class,
+                          const std::string& reason) {
+  missionLog()->warn("t={:.1f}s: giving up {} ({}): {}", io_.time(),
+                     part_id.empty() ? "a part" : part_id, sim::toString(part_class), reason);
+  if (part_id.empty()) return;
+  PartLog& log = ledger_.log(part_id);
+  log.given_up = true;
+  log.give_up_reason = reason;
+}
+
+void KmrRobot::relocalise(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {
+  navigation_.relocalise(pose, sigma_xy_m, sigma_yaw_rad);
+}
+
+std::string KmrRobot::currentActivity() const {
+  if (navigation_.driving()) return "navigating";
+  if (arm_.busy()) return arm_.activity();
+  if (desk().isOpen()) return "waiting for the operator";
+  return "idle";
+}
+
+}  // namespace evb::mission

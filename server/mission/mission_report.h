@@ -1,0 +1,58 @@
+// The results of mission trials as the paper reports them (its Tables 1 and 2): per class, parts
+// placed, success rate and collection time; the report JSON (docs/report.md).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace evb::server {
+
+/// What became of one part at the end of a trial.
+struct PartResult {
+  std::string id;          // "battery_module_3"
+  std::string part_class;  // "battery_module"
+  std::string outcome;     // placed | wrong_bin | dropped | not_grasped | not_detected | ...
+  int attempts = 0;
+  double time_s = 0.0;  // sim time from its detection request to its release (0 if never)
+  std::array<double, 3> final_position_m{};  // where the part lies at the end (truth), W frame
+};
+
+/// The parts of one class in one trial.
+struct ClassResult {
+  int placed = 0;
+  int total = 0;
+  double time_s = 0.0;  // sim time spent in the class's subtree
+};
+
+/// One headless trial (one seed).
+struct TrialResult {
+  std::uint64_t seed = 0;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double operator_time_s = 0.0;
+  int operator_requests = 0;
+  int operator_rejections = 0;       // answers the quality gate rejected (asked again)
+  int operator_faults = 0;           // wrong answers the simulated operator gave
+  int operator_faults_accepted = 0;  // of those, let through by the quality gate
+  int searches_ended_by_depth = 0;   // searches ended by the depth image, without the operator
+  std::map<std::string, ClassResult> classes;
+  std::vector<PartResult> parts;
+};
+
+/// All trials of one `evbsort run` (or one server run).
+struct MissionReport {
+  std::string scenario;
+  std::vector<std::string> class_order;  // the collection order, for printing
+  std::vector<TrialResult> trials;
+};
+
+/// The report JSON of docs/report.md (with the summary computed from the trials).
+std::string toJson(const MissionReport& report, int indent = 2);
+
+/// The results table, one row per class in collection order, then the totals and per-trial times.
+std::string formatResultsTable(const MissionReport& report);
+
+}  // namespace evb::server

@@ -1,0 +1,138 @@
+// The search for parts: the tray map decides where to look and whether to ask at all.
+#include "server/mission/part_search.h"
+
+#include <cmath>
+#include <limits>
+
+#include "perception/object_model.h"
+#include "perception/tracker.h"
+#include "planning/arm_types.h"
+#include "planning/kinematics.h"
+#include "server/mission/mission_log.h"
+
+namespace evb::mission {
+namespace {
+
+perception::TrayFloor trayFloor(const sim::TraySpec& tray) {
+  return {tray.center_m, 2.0 * tray.innerHalfSize(), tray.floor_top_z_m};
+}
+
+}  // namespace
+
+PartSearch::PartSearch(const sim::Scenario& scenario, const planning::Kinematics& kinematics,
+                       const perception::Tracker& tracker, const sim::CameraIntrinsics& intrinsics)
+    : scenario_(scenario),
+      kinematics_(kinematics),
+      tracker_(tracker),
+      intrinsics_(intrinsics),
+      tray_map_(trayFloor(scenario.tray)) {
+  for (const sim::PartClass part_class : sim::kAllPartClasses) {
+    all_models_.push_back(&tracker.model(part_class));
+  }
+}
+
+void PartSearch::integrate(const sim::RgbdFrame& frame, const Eigen::Isometry3d& X_WC) {
+  tray_map_.integrate(frame.depth_m, frame.intrinsics, X_WC);
+}
+
+void PartSearch::clearPart(const Eigen::Isometry3d& X_WO, sim::PartClass part_class) {
+  tray_map_.clearPart(X_WO, tracker_.model(part_class), 0.02);
+}
+
+bool PartSearch::mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC) const {
+  const std::vector<perception::TrayBlob> blobs = tray_map_.blobs();
+  if (missionLog()->should_log(spdlog::level::debug)) {
+    for (const perception::TrayBlob& b : blobs) {
+      if (!perception::blobInView(b, scenario_.tray.floor_top_z_m, X_WC, intrinsics_, -10.0)) {
+        continue;
+      }
+      missionLog()->debug(
+          "in view: blob at ({:.3f}, {:.3f}) {:.3f} x {:.3f} (at most {:.3f} x {:.3f}), top "
+          "{:.4f} m; may hold {}: {}",
+          b.center_W.x(), b.center_W.y(), b.length_m, b.width_m, b.max_length_m, b.max_width_m,
+          b.top_height_m, sim::toString(part_class),
+          perception::blobMayHold(b, tracker_.model(part_class), all_models_));
+    }
+  }
+  return mayBeInView(part_class, X_WC, blobs);
+}
+
+// The operator must see every init point 4 px inside the image, but a missed part costs a whole
+// new search and a wrong question only the operator's answer, so a blob whose extent is known may
+// reach a little past that. A blob of unknown extent must keep clear of the edge: there the image
+// cut it.
+bool PartSearch::mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC,
+                             const std::vector<perception::TrayBlob>& blobs) const {
+  constexpr double kKnownExtentMarginPx = -6.0, kUnknownExtentMarginPx = 6.0;
+  const perception::ObjectModel& model = tracker_.model(part_class);
+  const auto init_heights = perception::initPointHeights(model);
+  for (const perception::TrayBlob& blob : blobs) {
+    const double margin_px =
+        std::isinf(blob.max_length_m) ? kUnknownExtentMarginPx : kKnownExtentMarginPx;
+    if (perception::blobMayHold(blob, model, all_models_) &&
+        perception::blobInView(blob, scenario_.tray.floor_top_z_m, X_WC, intrinsics_, margin_px,
+                               init_heights.first, init_heights.second)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+Eigen::Isometry3d PartSearch::viewPointCamera(const sim::Pose2& view_pose) const {
+  return planning::toIsometry(view_pose) *
+         kinematics_.cameraPose(sim::toArmConfig(scenario_.look_at_table_rad));
+}
+
+std::vector<skills::NamedPose> PartSearch::viewPoints(std::optional<sim::PartClass> for_class) {
+  std::vector<skills::NamedPose> open;
+  for (const auto& [id, view] : scenario_.view_points) {
+    if (for_class && exhausted_.count({id, *for_class})) continue;
+    open.push_back({id, view.pose});
+  }
+  if (!for_class) return open;
+  // Every view point was searched in vain: start over (parts may have fallen back in view), and
+  // ask the operator everywhere, whatever the depth images showed.
+  if (open.empty()) {
+    for (const auto& [id, view] : scenario_.view_points) {
+      exhausted_.erase({id, *for_class});
+      open.push_back({id, view.pose});
+    }
+    distrusted_.insert(*for_class);
+    return open;
+  }
+  if (distrusted_.count(*for_class)) return open;
+  // First where the tray map shows something that may be a part of the class, whole in view;
+  // then where it has never seen the floor; then the rest.
+  std::vector<skills::NamedPose> showing, unseen;
+  const std::vector<perception::TrayBlob> blobs = tray_map_.blobs();
+  for (const skills::NamedPose& view : open) {
+    const Eigen::Isometry3d X_WC = viewPointCamera(view.pose);
+    if (mayBeInView(*for_class, X_WC, blobs)) {
+      showing.push_back(view);
+    } else if (tray_map_.unobservedAreaInView(X_WC, intrinsics_, 20.0) >= 0.01) {
+      unseen.push_back(view);
+    }
+  }
+  if (!showing.empty()) return showing;
+  if (!unseen.empty()) return unseen;
+  return open;
+}
+
+std::string PartSearch::nearestViewPoint(const sim::Pose2& here) const {
+  std::string best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const auto& [id, view] : scenario_.view_points) {
+    const double d = std::hypot(view.pose.x - here.x, view.pose.y - here.y);
+    if (d < best_distance) {
+      best_distance = d;
+      best = id;
+    }
+  }
+  return best;
+}
+
+void PartSearch::exhaust(const std::string& view_point, sim::PartClass part_class) {
+  exhausted_.insert({view_point, part_class});
+}
+
+}  // namespace evb::mission

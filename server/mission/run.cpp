@@ -1,0 +1,605 @@
+// The run thread: apply posted commands, step the world by one control tick, let the robot read
+// its sensors and command its motors, tick the tree at 10 Hz of simulated time, publish snapshots.
+#include "server/mission/run.h"
+
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <fstream>
+#include <future>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "bt/factory.h"
+#include "bt/observer.h"
+#include "bt/skills/skills.h"
+#include "bt/tree.h"
+#include "planning/navigator.h"
+#include "server/mission/mission_report.h"
+#include "server/mission/simulated_trial.h"
+#include "sim/image_io.h"
+#include "sim/scoring.h"
+#include "sim/sensors.h"
+#include "sim/world.h"
+
+namespace evb::server {
+
+const char* toString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kCreated:
+      return "created";
+    case RunStatus::kRunning:
+      return "running";
+    case RunStatus::kPaused:
+      return "paused";
+    case RunStatus::kFinished:
+      return "finished";
+    case RunStatus::kStopped:
+      return "stopped";
+    case RunStatus::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr double kControlPeriodS = 0.01;  // physics and robot control tick
+constexpr int kTicksPerTreeTick = 10;     // the tree ticks at 10 Hz
+constexpr double kSnapshotPeriodS = 0.1;
+
+std::string toPng(const std::vector<std::uint8_t>& bytes) {
+  return std::string(bytes.begin(), bytes.end());
+}
+
+}  // namespace
+
+struct Run::Impl : bt::StatusObserver {
+  Impl(std::string id_in, RunConfig config_in)
+      : id(std::move(id_in)), config(std::move(config_in)) {
+    mission::SimulatedTrialOptions trial_options;
+    trial_options.scenario = config.scenario;
+    trial_options.source_root = config.source_root;
+    trial_options.seed = config.seed;
+    trial_options.person.answers_requests = config.operator_mode == OperatorMode::kAuto;
+    trial_options.person.fault_probability = config.operator_fault_probability;
+    trial = std::make_unique<mission::SimulatedTrial>(trial_options);
+    world = &trial->world();
+    robot = &trial->robot();
+
+    const sim::Scenario& scenario = world->scenario();
+    skills::registerSkills(factory, robot);
+    // The scenario's tree (it includes the subtrees it uses, as BehaviorTree.CPP files do).
+    const std::string main_id = factory.registerBehaviorTreeFromFile(scenario.tree_file);
+    bt::Blackboard::Ptr blackboard = bt::Blackboard::create();
+    blackboard->set("n_view_points", bt::Any(static_cast<int>(scenario.view_points.size())));
+    for (sim::PartClass part_class : sim::kAllPartClasses) {
+      const std::string name(sim::toString(part_class));
+      int count = 0;
+      for (const sim::PartSpec& part : scenario.parts) count += part.part_class == part_class;
+      int attempts = 3;
+      for (const sim::CollectionStep& step : scenario.collection_order) {
+        if (step.part_class == part_class) attempts = step.n_attempts;
+      }
+      blackboard->set("n_" + name, bt::Any(count));
+      blackboard->set("attempts_" + name, bt::Any(attempts));
+    }
+    tree = factory.createTree(main_id.empty() ? "SortBattery" : main_id, blackboard);
+    tree_snapshot = std::make_unique<bt::SnapshotObserver>(tree);
+    tree.addObserver(tree_snapshot.get());
+    tree.addObserver(this);
+    publish(RunStatus::kCreated);
+  }
+
+  ~Impl() override { tree.removeObserver(this); }
+
+  // ------------------------------------------------------------------------ events
+  void onStatusChange(const bt::StatusChange& change) override {
+    // Collection time per class: while its subtree node runs.
+    const std::string& id_of = change.node->registrationId();
+    if (id_of == "SubTree") {
+      const std::string& name = change.node->name();
+      if (change.status == bt::NodeStatus::kRunning) {
+        class_started_s[name] = world->time();
+      } else if (change.previous == bt::NodeStatus::kRunning) {
+        class_time_s[name] += world->time() - class_started_s[name];
+      }
+    }
+    nlohmann::json payload = {{"uid", change.uid},
+                              {"path", std::string(change.path)},
+                              {"id", id_of},
+                              {"prev", std::string(bt::toString(change.previous))},
+                              {"status", std::string(bt::toString(change.status))}};
+    emit("status", payload);
+  }
+
+  void emit(const std::string& type, const nlohmann::json& payload) {
+    RunEvent event;
+    event.sequence = ++event_sequence;
+    event.sim_time_s = world->time();
+    event.type = type;
+    event.json = payload.dump();
+    std::vector<EventListener> current;
+    {
+      std::lock_guard lock(listeners_mutex);
+      for (const auto& [handle, listener] : listeners) current.push_back(listener);
+    }
+    for (const EventListener& listener : current) listener(event);
+  }
+
+  // ---------------------------------------------------------------------- the thread
+  template <typename F>
+  auto call(F function) -> decltype(function()) {
+    using R = decltype(function());
+    auto task = std::make_shared<std::packaged_task<R()>>(std::move(function));
+    std::future<R> result = task->get_future();
+    bool queued = false;
+    {
+      std::lock_guard lock(commands_mutex);
+      if (thread_alive.load()) {
+        commands.push_back([task] { (*task)(); });
+        queued = true;
+      }
+    }
+    if (queued) {
+      commands_cv.notify_all();
+    } else {
+      // No run thread (not started, or its loop has ended): run here once nothing else holds
+      // the world.
+      std::lock_guard lock(world_mutex);
+      (*task)();
+    }
+    return result.get();
+  }
+
+  void runCommands() {
+    std::deque<std::function<void()>> pending;
+    {
+      std::lock_guard lock(commands_mutex);
+      pending.swap(commands);
+    }
+    for (auto& command : pending) command();
+  }
+
+  void loop() {
+    std::lock_guard world_lock(world_mutex);
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double sim_start = world->time();
+    status = RunStatus::kRunning;
+    emit("run", {{"status", "running"}});
+    int tick = 0;
+    double next_snapshot_s = 0.0;
+    std::uint64_t last_request = 0;
+    while (true) {
+      runCommands();
+      if (stop_requested) {
+        status = RunStatus::kStopped;
+        break;
+      }
+      if (pause_requested) {
+        if (status != RunStatus::kPaused) {
+          status = RunStatus::kPaused;
+          publish(status);
+          emit("run", {{"status", "paused"}});
+        }
+        std::unique_lock lock(commands_mutex);
+        commands_cv.wait_for(lock, std::chrono::milliseconds(50));
+        continue;
+      }
+      if (status == RunStatus::kPaused) {
+        status = RunStatus::kRunning;
+        emit("run", {{"status", "running"}});
+      }
+      try {
+        trial->step(kControlPeriodS);
+        if (++tick % kTicksPerTreeTick == 0) {
+          tree.setTime(world->time());
+          const bt::NodeStatus root = tree.tickExactlyOnce();
+          if (bt::isCompleted(root)) {
+            status = RunStatus::kFinished;
+            break;
+          }
+        }
+      } catch (const std::exception& error) {
+        failure = error.what();
+        status = RunStatus::kFailed;
+        spdlog::error("run {}: {}", id, error.what());
+        break;
+      }
+      if (auto request = robot->desk().request(); request && request->request_id != last_request) {
+        last_request = request->request_id;
+        publish(status);  // the request's frame is on camera.png before anyone hears of it
+        emit("operator", {{"request_id", request->request_id},
+                          {"frame", request->frame_number},
+                          {"class", std::string(sim::toString(request->part_class))},
+                          {"rejection", request->last_rejection.value_or("")}});
+      }
+      if (world->time() >= next_snapshot_s) {
+        next_snapshot_s = world->time() + kSnapshotPeriodS;
+        wall_time_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+        publish(status);
+      }
+      if (world->time() - sim_start > max_sim_time_s) {
+        failure = "the run exceeded its sim-time limit of " + std::to_string(max_sim_time_s) + " s";
+        status = RunStatus::kFailed;
+        break;
+      }
+      pace(wall_start, sim_start);
+    }
+    wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    tree.haltTree();
+    publish(status);
+    emit("run", {{"status", toString(status)}});
+    // A command posted while the loop was ending must still be answered, or its caller waits
+    // for ever: stop taking posts, then run what came in.
+    {
+      std::lock_guard lock(commands_mutex);
+      thread_alive = false;
+    }
+    runCommands();
+  }
+
+  // A GUI run keeps to its real-time factor; a person answering the operator request always
+  // takes real time, so a web-operator request is waited for at real time at least.
+  void pace(std::chrono::steady_clock::time_point wall_start, double sim_start) {
+    double factor = config.realtime_factor;
+    const bool waiting_for_person =
+        config.operator_mode == OperatorMode::kWeb && robot->desk().isOpen();
+    if (waiting_for_person && (factor <= 0.0 || factor > 1.0)) factor = 1.0;
+    if (factor <= 0.0) {
+      paced_reference.reset();
+      return;
+    }
+    if (!paced_reference || paced_factor != factor) {
+      paced_reference = {std::chrono::steady_clock::now(), world->time()};
+      paced_factor = factor;
+    }
+    const double sim_elapsed = world->time() - paced_reference->second;
+    const auto due =
+        paced_reference->first + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                     std::chrono::duration<double>(sim_elapsed / factor));
+    std::unique_lock lock(commands_mutex);
+    commands_cv.wait_until(lock, due,
+                           [this] { return !commands.empty() || stop_requested.load(); });
+    (void)wall_start;
+    (void)sim_start;
+  }
+
+  // ------------------------------------------------------------------------ snapshots
+  void publish(RunStatus current) {
+    auto snap = std::make_shared<RunSnapshot>();
+    snap->status = current;
+    snap->sim_time_s = world->time();
+    snap->wall_time_s = wall_time_s;
+    snap->operator_time_s = robot->desk().operatorTimeS();
+    snap->realtime_factor_measured = wall_time_s > 0 ? world->time() / wall_time_s : 0.0;
+    snap->base_estimate = robot->estimatedBasePose();
+    snap->base_truth = world->trueBasePose();
+    const planning::Navigator& nav = robot->navigation().navigator();
+    snap->global_path = nav.globalPath();
+    for (const auto& bubble : nav.band().bubbles()) {
+      snap->elastic_band.push_back({{bubble.b.x(), bubble.b.y(), bubble.yaw}, bubble.radius_m});
+    }
+    for (const sim::LaserScan& scan : robot->navigation().lastScans()) {
+      for (std::size_t i = 0; i < scan.ranges_m.size(); i += 2) {
+        const float r = scan.ranges_m[i];
+        if (!(r >= scan.range_min_m && r <= scan.range_max_m)) continue;
+        const double angle = scan.angle_min_rad + i * scan.angle_increment_rad;
+        const Eigen::Vector3d p_W =
+            scan.X_WL_true * Eigen::Vector3d(r * std::cos(angle), r * std::sin(angle), 0.0);
+        snap->laser_points_W.emplace_back(p_W.x(), p_W.y());
+      }
+    }
+    for (const sim::ObstacleState& obstacle : world->obstacles()) {
+      RunSnapshot::Obstacle o;
+      o.name = obstacle.name;
+      o.pose = obstacle.spec.pose;
+      o.shape = obstacle.spec.shape.kind == sim::ObstacleShapeSpec::Kind::kBox ? "box" : "cylinder";
+      o.size_x_m = obstacle.spec.shape.size_m.x();
+      o.size_y_m = obstacle.spec.shape.size_m.y();
+      snap->obstacles.push_back(o);
+    }
+    const std::vector<sim::PartState> parts = world->partStates();
+    const std::vector<sim::PartScore> scores =
+        sim::scoreParts(world->scenario(), world->catalog(), parts);
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      RunSnapshot::Part p;
+      p.id = parts[i].id;
+      p.part_class = std::string(sim::toString(parts[i].part_class));
+      p.X_WO = parts[i].X_WO;
+      const sim::PartScore& score = scores[i];
+      p.where = score.bin_id.empty()
+                    ? sim::toString(score.location)
+                    : std::string(sim::toString(score.location)) + ":" + score.bin_id;
+      snap->parts_placed += score.location == sim::PartLocation::kInOwnBin;
+      snap->parts.push_back(std::move(p));
+    }
+    snap->parts_total = static_cast<int>(parts.size());
+    if (auto held = world->heldPartId()) snap->held_part = *held;
+    const bt::TreeSnapshot tree_view = tree_snapshot->snapshot();
+    std::string deepest;
+    int deepest_depth = -1;
+    for (const bt::NodeSnapshot& node : tree_view.nodes) {
+      TreeNodeView view;
+      view.uid = node.uid;
+      view.parent_uid = node.parent_uid == 0 ? -1 : node.parent_uid;
+      view.name = node.name;
+      view.type = node.id;
+      view.status = std::string(bt::toString(node.status));
+      view.time_running_s = node.running_time_s;
+      view.failures = static_cast<int>(node.failure_count);
+      if (node.status == bt::NodeStatus::kRunning && node.depth > deepest_depth) {
+        deepest_depth = node.depth;
+        deepest = node.path;
+      }
+      snap->tree.push_back(std::move(view));
+    }
+    snap->current_node = deepest;
+    if (!failure.empty()) snap->failure = failure;
+    // A newer camera frame (rendered for an operator request) becomes the published image.
+    if (const sim::RgbdFrame* frame = robot->detectionDriver().lastFrame();
+        frame != nullptr && frame->frame_number != published_frame) {
+      auto image = std::make_shared<CameraImage>();
+      image->frame_number = frame->frame_number;
+      image->time_s = frame->time_s;
+      image->rgb_png = toPng(sim::encodeRgbPng(*frame));
+      image->depth_png = toPng(sim::encodeDepthPng(*frame));
+      image->intrinsics = frame->intrinsics;
+      image->X_WC_true = frame->X_WC_true;
+      published_frame = frame->frame_number;
+      std::lock_guard lock(snapshot_mutex);
+      camera_image = std::move(image);
+    }
+    std::lock_guard lock(snapshot_mutex);
+    snapshot = std::move(snap);
+  }
+
+  // The class picture for the operator page, read once per class.
+  std::string classPicture(const std::string& path) {
+    auto cached = pictures.find(path);
+    if (cached != pictures.end()) return cached->second;
+    std::ifstream in(path, std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in && bytes.empty()) spdlog::warn("run {}: class picture {} is missing", id, path);
+    return pictures[path] = bytes;
+  }
+
+  // --------------------------------------------------------------------------- report
+  TrialResult trialResult() const {
+    TrialResult trial;
+    trial.seed = config.seed;
+    trial.sim_time_s = world->time();
+    trial.wall_time_s = wall_time_s;
+    trial.operator_time_s = robot->desk().operatorTimeS();
+    trial.operator_requests = robot->desk().requests();
+    trial.operator_rejections = robot->desk().rejections();
+    trial.operator_faults = this->trial->person().faults();
+    trial.operator_faults_accepted = this->trial->person().faultsAccepted();
+    trial.searches_ended_by_depth = robot->detectionDriver().searchesEndedByDepth();
+    const std::vector<sim::PartState> parts = world->partStates();
+    const std::vector<sim::PartScore> scores =
+        sim::scoreParts(world->scenario(), world->catalog(), parts);
+    const auto& logs = this->trial->ledger().logs();
+    for (const sim::PartScore& score : scores) {
+      PartResult part;
+      part.id = score.id;
+      part.part_class = std::string(sim::toString(score.part_class));
+      const auto log = logs.find(score.id);
+      const mission::PartLog* entry = log == logs.end() ? nullptr : &log->second;
+      switch (score.location) {
+        case sim::PartLocation::kInOwnBin:
+          part.outcome = "placed";
+          break;
+        case sim::PartLocation::kInWrongBin:
+          part.outcome = "wrong_bin";
+          break;
+        case sim::PartLocation::kHeld:
+          part.outcome = "held";
+          break;
+        case sim::PartLocation::kOnFloor:
+          part.outcome = entry != nullptr && entry->dropped ? "dropped" : "on_floor";
+          break;
+        case sim::PartLocation::kInTray:
+          part.outcome = entry == nullptr || entry->detections == 0 ? "not_detected"
+                         : entry->attempts == 0                     ? "not_reached"
+                                                                    : "not_grasped";
+          break;
+        case sim::PartLocation::kElsewhere:
+          part.outcome = "elsewhere";
+          break;
+      }
+      for (const sim::PartState& state : parts) {
+        if (state.id != score.id) continue;
+        const Eigen::Vector3d p = state.X_WO.translation();
+        part.final_position_m = {p.x(), p.y(), p.z()};
+      }
+      if (entry != nullptr) {
+        part.attempts = entry->attempts;
+        if (entry->release_time_s >= 0 && entry->first_request_time_s >= 0) {
+          part.time_s = entry->release_time_s - entry->first_request_time_s;
+        }
+      }
+      ClassResult& result = trial.classes[part.part_class];
+      ++result.total;
+      result.placed += part.outcome == "placed";
+      trial.parts.push_back(std::move(part));
+    }
+    for (auto& [name, result] : trial.classes) {
+      auto it = class_time_s.find("collect_" + name);
+      result.time_s = it == class_time_s.end() ? 0.0 : it->second;
+    }
+    return trial;
+  }
+
+  std::string id;
+  RunConfig config;
+  std::unique_ptr<mission::SimulatedTrial> trial;
+  sim::World* world = nullptr;         // the trial's
+  mission::KmrRobot* robot = nullptr;  // the trial's
+  bt::Factory factory;
+  bt::Tree tree;
+  std::unique_ptr<bt::SnapshotObserver> tree_snapshot;
+  std::map<std::string, double> class_started_s;
+  std::map<std::string, double> class_time_s;
+  std::map<std::string, std::string> pictures;
+
+  std::mutex world_mutex;  // held by the run thread while it lives
+  std::thread thread;
+  std::atomic<bool> thread_alive{false};
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> pause_requested{false};
+  std::atomic<RunStatus> status{RunStatus::kCreated};
+  std::string failure;
+  double wall_time_s = 0.0;
+  double max_sim_time_s = 4.0 * 3600.0;
+  std::optional<std::pair<std::chrono::steady_clock::time_point, double>> paced_reference;
+  double paced_factor = 0.0;
+
+  std::mutex commands_mutex;
+  std::condition_variable commands_cv;
+  std::deque<std::function<void()>> commands;
+
+  mutable std::mutex snapshot_mutex;
+  std::shared_ptr<const RunSnapshot> snapshot;
+  std::shared_ptr<const CameraImage> camera_image;
+  std::uint64_t published_frame = 0;
+
+  std::mutex listeners_mutex;
+  std::map<int, EventListener> listeners;
+  int next_listener = 1;
+  std::atomic<std::uint64_t> event_sequence{0};
+};
+
+Run::Run(std::string id, RunConfig config)
+    : impl_(std::make_unique<Impl>(std::move(id), std::move(config))) {}
+
+Run::~Run() {
+  stop();
+  wait();
+}
+
+const std::string& Run::id() const { return impl_->id; }
+const RunConfig& Run::config() const { return impl_->config; }
+
+void Run::start() {
+  if (impl_->status != RunStatus::kCreated || impl_->thread.joinable()) {
+    throw RunStateError("run " + impl_->id + " was already started");
+  }
+  impl_->thread_alive = true;
+  impl_->thread = std::thread([impl = impl_.get()] { impl->loop(); });
+}
+
+void Run::pause() {
+  if (impl_->status != RunStatus::kRunning) {
+    throw RunStateError(std::string("run ") + impl_->id + " is " + toString(impl_->status) +
+                        ", not running");
+  }
+  impl_->pause_requested = true;
+  impl_->commands_cv.notify_all();
+}
+
+void Run::resume() {
+  if (impl_->status != RunStatus::kPaused && !impl_->pause_requested) {
+    throw RunStateError(std::string("run ") + impl_->id + " is " + toString(impl_->status) +
+                        ", not paused");
+  }
+  impl_->pause_requested = false;
+  impl_->commands_cv.notify_all();
+}
+
+void Run::stop() {
+  impl_->stop_requested = true;
+  impl_->commands_cv.notify_all();
+}
+
+void Run::wait() {
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+std::shared_ptr<const RunSnapshot> Run::snapshot() const {
+  std::lock_guard lock(impl_->snapshot_mutex);
+  return impl_->snapshot;
+}
+
+std::shared_ptr<const CameraImage> Run::camera() const {
+  std::lock_guard lock(impl_->snapshot_mutex);
+  return impl_->camera_image;
+}
+
+std::optional<OperatorRequest> Run::pendingOperatorRequest() const {
+  return impl_->call([impl = impl_.get()] { return impl->robot->desk().request(); });
+}
+
+std::string Run::operatorPicture(const OperatorRequest& request) const {
+  return impl_->call([&] { return impl_->classPicture(request.picture_path); });
+}
+
+namespace {
+
+// The desk's state errors are the run's: the server answers them with 409.
+template <typename F>
+auto asRunStateError(F function) -> decltype(function()) {
+  try {
+    return function();
+  } catch (const mission::OperatorStateError& error) {
+    throw RunStateError(error.what());
+  }
+}
+
+}  // namespace
+
+TrackingOutcome Run::submitOperatorPoints(std::uint64_t frame_number,
+                                          const std::vector<ImagePoint>& points) {
+  return impl_->call([&] {
+    return asRunStateError([&] { return impl_->robot->desk().submit(frame_number, points); });
+  });
+}
+
+void Run::acceptOperatorResult() {
+  impl_->call([&] { asRunStateError([&] { impl_->robot->desk().accept(); }); });
+}
+
+void Run::answerOperatorAutomatically() {
+  impl_->call([&] { asRunStateError([&] { impl_->trial->person().answerNow(); }); });
+}
+
+TrialResult Run::trialResult() const {
+  return impl_->call([impl = impl_.get()] { return impl->trialResult(); });
+}
+
+std::vector<std::string> Run::classOrder() const {
+  std::vector<std::string> order;
+  for (const sim::CollectionStep& step : impl_->world->scenario().collection_order) {
+    order.emplace_back(sim::toString(step.part_class));
+  }
+  return order;
+}
+
+std::string Run::reportJson() const {
+  MissionReport report;
+  report.scenario = impl_->world->scenario().name;
+  report.class_order = classOrder();
+  report.trials.push_back(trialResult());
+  return toJson(report);
+}
+
+int Run::addEventListener(EventListener listener) {
+  std::lock_guard lock(impl_->listeners_mutex);
+  const int handle = impl_->next_listener++;
+  impl_->listeners[handle] = std::move(listener);
+  return handle;
+}
+
+void Run::removeEventListener(int handle) {
+  std::lock_guard lock(impl_->listeners_mutex);
+  impl_->listeners.erase(handle);
+}
+
+}  // namespace evb::server

@@ -1,0 +1,87 @@
+// Wiring of a simulated trial.
+#include "server/mission/simulated_trial.h"
+
+#include "perception/object_model.h"
+#include "planning/occupancy_map.h"
+#include "sim/occupancy_map_builder.h"
+#include "sim/sensors.h"
+#include "sim/world.h"
+
+namespace evb::mission {
+namespace {
+
+// The map the robot navigates on: the static scene at laser height, as a survey would give.
+std::shared_ptr<const planning::OccupancyMap> surveyMap(sim::World& world) {
+  sim::OccupancyMapOptions map_options;
+  const sim::Pose2 start = world.scenario().start_pose;
+  map_options.reachable_from = Eigen::Vector2d(start.x, start.y);
+  const sim::OccupancyGrid grid =
+      sim::OccupancyMapBuilder(map_options).build(world.sceneGeometry());
+  return std::make_shared<const planning::OccupancyMap>(grid);
+}
+
+// Which part the operator chose, for the report only: the true part of the class nearest to the
+// estimate (the robot itself acts on the estimate).
+PartLedger::Identifier partIdentifier(const sim::World& world) {
+  return [&world](sim::PartClass part_class, const Eigen::Isometry3d& X_WO) {
+    std::string best;
+    double best_distance = 0.15;
+    for (const sim::PartState& part : world.partStates()) {
+      if (part.part_class != part_class) continue;
+      const double d = (part.X_WO.translation() - X_WO.translation()).norm();
+      if (d < best_distance) {
+        best_distance = d;
+        best = part.id;
+      }
+    }
+    return best;
+  };
+}
+
+}  // namespace
+
+SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
+    : seeds_(options.seed),
+      world_(sim::World::load(options.scenario, options.source_root,
+                              seeds_.seed(SeedStream::kWorld))) {
+  sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
+  sensor_options.seed = seeds_.seed(SeedStream::kSensors);
+  sensors_ = std::make_unique<sim::Sensors>(sensor_options);
+  io_ = std::make_unique<SimRobotIo>(*world_, *sensors_);
+  ledger_ = PartLedger(partIdentifier(*world_));
+  KmrRobotOptions robot_options = options.robot;
+  if (robot_options.models_dir.empty()) {
+    robot_options.models_dir = perception::defaultModelsDir(options.source_root);
+  }
+  const CellKnowledge cell{world_->scenario(), world_->robot(), surveyMap(*world_)};
+  robot_ = std::make_unique<KmrRobot>(*io_, cell, seeds_, ledger_, robot_options);
+  person_ = std::make_unique<SimulatedOperatorAgent>(
+      *world_, *io_, robot_->desk(), robot_->tracker(), ledger_,
+      seeds_.seed(SeedStream::kSimulatedOperator), options.person);
+  environment_ = std::make_unique<Environment>(*world_, seeds_.seed(SeedStream::kObstacles));
+  robot_->navigation().setDrivePlannedListener(
+      [env = environment_.get()](const sim::Pose2& goal, const sim::Pose2& from,
+                                 const planning::Path2& path) {
+        env->onDrivePlanned(goal, from, path);
+      });
+}
+
+SimulatedTrial::~SimulatedTrial() = default;
+
+void SimulatedTrial::step(double dt_s) {
+  world_->step(dt_s);
+  robot_->update();
+  person_->update();
+}
+
+void SimulatedTrial::run(double seconds) {
+  for (double t = 0.0; t < seconds - 1e-9; t += 0.01) step(0.01);
+}
+
+void SimulatedTrial::teleportBase(const sim::Pose2& pose) {
+  robot_->cancelNavigation();
+  world_->setBasePose(pose);
+  robot_->relocalise(pose, 0.01, 0.005);
+}
+
+}  // namespace evb::mission

@@ -1,0 +1,7 @@
+# evb_store: the SQLite results store (runs, trials, parts and the tree's events).
+add_library(evb_store STATIC
+  results_store.cpp
+)
+evb_warnings(evb_store)
+target_include_directories(evb_store PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(evb_store PUBLIC SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json)

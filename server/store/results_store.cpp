@@ -1,0 +1,519 @@
+// The SQLite results store (see results_store.h): schema, prepared statements and the report
+// summary.
+#include "server/store/results_store.h"
+
+#include <sqlite3.h>
+
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+
+namespace evb::server {
+namespace {
+
+using nlohmann::json;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS runs (
+  id INTEGER PRIMARY KEY AUTOINCREMENT,
+  scenario TEXT NOT NULL,
+  seeds TEXT NOT NULL,
+  operator TEXT NOT NULL,
+  realtime_factor REAL NOT NULL,
+  operator_faults REAL NOT NULL,
+  source TEXT NOT NULL,
+  status TEXT NOT NULL,
+  created_at TEXT NOT NULL,
+  finished_at TEXT NOT NULL DEFAULT '',
+  sim_time_s REAL NOT NULL DEFAULT 0,
+  wall_time_s REAL NOT NULL DEFAULT 0,
+  parts_placed INTEGER NOT NULL DEFAULT 0,
+  parts_total INTEGER NOT NULL DEFAULT 0,
+  failure TEXT NOT NULL DEFAULT '',
+  report TEXT NOT NULL DEFAULT ''
+);
+CREATE TABLE IF NOT EXISTS trials (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  trial INTEGER NOT NULL,
+  seed INTEGER NOT NULL,
+  sim_time_s REAL NOT NULL,
+  wall_time_s REAL NOT NULL,
+  operator_time_s REAL NOT NULL,
+  json TEXT NOT NULL,
+  PRIMARY KEY (run_id, trial)
+);
+CREATE TABLE IF NOT EXISTS parts (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  trial INTEGER NOT NULL,
+  part_id TEXT NOT NULL,
+  class TEXT NOT NULL,
+  outcome TEXT NOT NULL,
+  attempts INTEGER NOT NULL,
+  time_s REAL NOT NULL,
+  PRIMARY KEY (run_id, trial, part_id)
+);
+CREATE TABLE IF NOT EXISTS events (
+  run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
+  seq INTEGER NOT NULL,
+  trial INTEGER NOT NULL,
+  sim_time_s REAL NOT NULL,
+  type TEXT NOT NULL,
+  json TEXT NOT NULL,
+  PRIMARY KEY (run_id, seq)
+) WITHOUT ROWID;
+)sql";
+
+std::string nowIso() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+// Parses a run id; ids are positive integers written in decimal, anything else matches no run.
+std::optional<std::int64_t> parseId(const std::string& run_id) {
+  if (run_id.empty() || run_id.size() > 18) return std::nullopt;
+  std::int64_t value = 0;
+  for (char c : run_id) {
+    if (c < '0' || c > '9') return std::nullopt;
+    value = value * 10 + (c - '0');
+  }
+  if (value <= 0) return std::nullopt;
+  return value;
+}
+
+}  // namespace
+
+struct ResultsStore::Impl {
+  std::string path;
+  sqlite3* db = nullptr;
+  mutable std::mutex mutex;
+
+  [[noreturn]] void fail(const std::string& what) const {
+    throw StoreError("results store " + path + ": " + what + ": " +
+                     (db != nullptr ? sqlite3_errmsg(db) : "no connection"));
+  }
+
+  void exec(const char* sql) {
+    char* message = nullptr;
+    if (sqlite3_exec(db, sql, nullptr, nullptr, &message) != SQLITE_OK) {
+      std::string text = message != nullptr ? message : "?";
+      sqlite3_free(message);
+      throw StoreError("results store " + path + ": " + text);
+    }
+  }
+
+  // A prepared statement that finalizes itself.
+  struct Statement {
+    const Impl* impl;
+    sqlite3_stmt* stmt = nullptr;
+    Statement(const Impl* owner, const char* sql) : impl(owner) {
+      if (sqlite3_prepare_v2(impl->db, sql, -1, &stmt, nullptr) != SQLITE_OK) {
+        impl->fail(std::string("cannot prepare '") + sql + "'");
+      }
+    }
+    ~Statement() { sqlite3_finalize(stmt); }
+    Statement(const Statement&) = delete;
+    Statement& operator=(const Statement&) = delete;
+    Statement& bind(int index, std::int64_t value) {
+      sqlite3_bind_int64(stmt, index, value);
+      return *this;
+    }
+    Statement& bind(int index, double value) {
+      sqlite3_bind_double(stmt, index, value);
+      return *this;
+    }
+    Statement& bind(int index, const std::string& value) {
+      sqlite3_bind_text(stmt, index, value.data(), static_cast<int>(value.size()),
+                        SQLITE_TRANSIENT);
+      return *this;
+    }
+    bool step() {
+      const int rc = sqlite3_step(stmt);
+      if (rc == SQLITE_ROW) return true;
+      if (rc == SQLITE_DONE) return false;
+      impl->fail("statement failed");
+    }
+    void run() {
+      step();
+      sqlite3_reset(stmt);
+      sqlite3_clear_bindings(stmt);
+    }
+    std::int64_t integer(int column) const { return sqlite3_column_int64(stmt, column); }
+    double real(int column) const { return sqlite3_column_double(stmt, column); }
+    std::string text(int column) const {
+      const unsigned char* value = sqlite3_column_text(stmt, column);
+      return value != nullptr ? reinterpret_cast<const char*>(value) : "";
+    }
+  };
+
+  // Commits on scope exit unless an exception unwinds (then rolls back).
+  struct Transaction {
+    Impl* impl;
+    bool done = false;
+    explicit Transaction(Impl* owner) : impl(owner) { impl->exec("BEGIN IMMEDIATE"); }
+    void commit() {
+      impl->exec("COMMIT");
+      done = true;
+    }
+    ~Transaction() {
+      if (!done) sqlite3_exec(impl->db, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+  };
+
+  static constexpr const char* kRunColumns =
+      "id, scenario, seeds, operator, realtime_factor, operator_faults, source, status, "
+      "created_at, "
+      "finished_at, sim_time_s, wall_time_s, parts_placed, parts_total, failure, "
+      "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id)";
+
+  static StoredRun readRun(const Statement& s) {
+    StoredRun run;
+    run.id = std::to_string(s.integer(0));
+    run.record.scenario = s.text(1);
+    for (const json& seed : json::parse(s.text(2), nullptr, false)) {
+      if (seed.is_number_unsigned()) run.record.seeds.push_back(seed.get<std::uint64_t>());
+    }
+    run.record.operator_mode = s.text(3);
+    run.record.realtime_factor = s.real(4);
+    run.record.operator_fault_probability = s.real(5);
+    run.record.source = s.text(6);
+    run.status = s.text(7);
+    run.created_at = s.text(8);
+    run.finished_at = s.text(9);
+    run.sim_time_s = s.real(10);
+    run.wall_time_s = s.real(11);
+    run.parts_placed = static_cast<int>(s.integer(12));
+    run.parts_total = static_cast<int>(s.integer(13));
+    run.failure = s.text(14);
+    run.trials = static_cast<int>(s.integer(15));
+    return run;
+  }
+
+  void insertPart(std::int64_t id, const StoredPart& part) {
+    Statement s(this,
+                "INSERT OR REPLACE INTO parts (run_id, trial, part_id, class, outcome, attempts, "
+                "time_s) VALUES (?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, id).bind(2, std::int64_t{part.trial}).bind(3, part.part_id).bind(4, part.part_class);
+    s.bind(5, part.outcome).bind(6, std::int64_t{part.attempts}).bind(7, part.time_s);
+    s.run();
+  }
+};
+
+ResultsStore::ResultsStore(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  impl_->path = path;
+  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
+  if (sqlite3_open_v2(path.c_str(), &impl_->db, flags, nullptr) != SQLITE_OK) {
+    std::string message = impl_->db != nullptr ? sqlite3_errmsg(impl_->db) : "out of memory";
+    sqlite3_close(impl_->db);
+    impl_->db = nullptr;
+    throw StoreError("results store " + path + ": cannot open: " + message);
+  }
+  sqlite3_busy_timeout(impl_->db, 5000);
+  try {
+    // WAL lets readers (another `evbsort runs list`) proceed while a run writes; NORMAL sync keeps
+    // every committed transaction across a killed process (only an OS crash may lose the last).
+    impl_->exec("PRAGMA journal_mode=WAL");
+    impl_->exec("PRAGMA synchronous=NORMAL");
+    impl_->exec("PRAGMA foreign_keys=ON");
+    impl_->exec(kSchema);
+    impl_->exec(
+        "UPDATE runs SET status = 'interrupted' WHERE status IN ('created', 'running', "
+        "'paused')");
+  } catch (...) {
+    sqlite3_close(impl_->db);
+    impl_->db = nullptr;
+    throw;
+  }
+}
+
+ResultsStore::~ResultsStore() {
+  if (impl_ && impl_->db != nullptr) sqlite3_close(impl_->db);
+}
+
+const std::string& ResultsStore::path() const { return impl_->path; }
+
+std::string ResultsStore::beginRun(const RunRecord& record) {
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      "INSERT INTO runs (scenario, seeds, operator, realtime_factor, operator_faults, "
+      "source, status, created_at) VALUES (?, ?, ?, ?, ?, ?, 'created', ?)");
+  s.bind(1, record.scenario).bind(2, json(record.seeds).dump()).bind(3, record.operator_mode);
+  s.bind(4, record.realtime_factor).bind(5, record.operator_fault_probability);
+  s.bind(6, record.source).bind(7, nowIso());
+  s.run();
+  return std::to_string(sqlite3_last_insert_rowid(impl_->db));
+}
+
+void ResultsStore::updateProgress(const std::string& run_id, const std::string& status,
+                                  double sim_time_s, double wall_time_s, int parts_placed,
+                                  int parts_total) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      "UPDATE runs SET status = ?, sim_time_s = ?, wall_time_s = ?, parts_placed = ?, "
+      "parts_total = ? WHERE id = ?");
+  s.bind(1, status).bind(2, sim_time_s).bind(3, wall_time_s);
+  s.bind(4, std::int64_t{parts_placed}).bind(5, std::int64_t{parts_total}).bind(6, *id);
+  s.run();
+}
+
+void ResultsStore::appendEvents(const std::string& run_id, const std::vector<StoredEvent>& events) {
+  const auto id = parseId(run_id);
+  if (!id || events.empty()) return;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Transaction transaction(impl_.get());
+  Impl::Statement s(impl_.get(),
+                    "INSERT OR IGNORE INTO events (run_id, seq, trial, sim_time_s, type, json) "
+                    "VALUES (?, ?, ?, ?, ?, ?)");
+  for (const StoredEvent& event : events) {
+    s.bind(1, *id).bind(2, static_cast<std::int64_t>(event.sequence));
+    s.bind(3, std::int64_t{event.trial}).bind(4, event.sim_time_s).bind(5, event.type);
+    s.bind(6, event.json);
+    s.run();
+  }
+  transaction.commit();
+}
+
+void ResultsStore::recordPart(const std::string& run_id, const StoredPart& part) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  std::lock_guard lock(impl_->mutex);
+  impl_->insertPart(*id, part);
+}
+
+void ResultsStore::recordTrial(const std::string& run_id, int trial,
+                               const std::string& trial_json) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  const json doc = json::parse(trial_json, nullptr, false);
+  if (!doc.is_object()) throw StoreError("results store " + path() + ": trial JSON is no object");
+  std::lock_guard lock(impl_->mutex);
+  Impl::Transaction transaction(impl_.get());
+  {
+    Impl::Statement s(impl_.get(),
+                      "INSERT OR REPLACE INTO trials (run_id, trial, seed, sim_time_s, "
+                      "wall_time_s, operator_time_s, json) VALUES (?, ?, ?, ?, ?, ?, ?)");
+    s.bind(1, *id).bind(2, std::int64_t{trial});
+    s.bind(3, doc.value("seed", std::int64_t{0})).bind(4, doc.value("sim_time_s", 0.0));
+    s.bind(5, doc.value("wall_time_s", 0.0)).bind(6, doc.value("operator_time_s", 0.0));
+    s.bind(7, trial_json);
+    s.run();
+  }
+  if (doc.contains("parts") && doc["parts"].is_array()) {
+    for (const json& p : doc["parts"]) {
+      if (!p.is_object()) continue;
+      StoredPart part;
+      part.trial = trial;
+      part.part_id = p.value("id", "");
+      part.part_class = p.value("class", "");
+      part.outcome = p.value("outcome", "");
+      part.attempts = p.value("attempts", 0);
+      part.time_s = p.value("time_s", 0.0);
+      impl_->insertPart(*id, part);
+    }
+  }
+  transaction.commit();
+}
+
+void ResultsStore::finishRun(const std::string& run_id, const std::string& status,
+                             const std::string& report_json, const std::string& failure) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(impl_.get(),
+                    "UPDATE runs SET status = ?, report = ?, failure = ?, finished_at = ? WHERE id "
+                    "= ?");
+  s.bind(1, status).bind(2, report_json).bind(3, failure).bind(4, nowIso()).bind(5, *id);
+  s.run();
+}
+
+void ResultsStore::deleteRun(const std::string& run_id) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(impl_.get(), "DELETE FROM runs WHERE id = ?");
+  s.bind(1, *id);
+  s.run();
+}
+
+std::vector<StoredRun> ResultsStore::listRuns(int limit) const {
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      (std::string("SELECT ") + Impl::kRunColumns + " FROM runs ORDER BY id DESC LIMIT ?").c_str());
+  s.bind(1, std::int64_t{limit});
+  std::vector<StoredRun> runs;
+  while (s.step()) runs.push_back(Impl::readRun(s));
+  return runs;
+}
+
+std::optional<StoredRun> ResultsStore::run(const std::string& run_id) const {
+  const auto id = parseId(run_id);
+  if (!id) return std::nullopt;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      (std::string("SELECT ") + Impl::kRunColumns + " FROM runs WHERE id = ?").c_str());
+  s.bind(1, *id);
+  if (!s.step()) return std::nullopt;
+  return Impl::readRun(s);
+}
+
+std::vector<StoredPart> ResultsStore::parts(const std::string& run_id) const {
+  std::vector<StoredPart> parts;
+  const auto id = parseId(run_id);
+  if (!id) return parts;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(impl_.get(),
+                    "SELECT trial, part_id, class, outcome, attempts, time_s FROM parts WHERE "
+                    "run_id = ? ORDER BY trial, rowid");
+  s.bind(1, *id);
+  while (s.step()) {
+    parts.push_back(StoredPart{static_cast<int>(s.integer(0)), s.text(1), s.text(2), s.text(3),
+                               static_cast<int>(s.integer(4)), s.real(5)});
+  }
+  return parts;
+}
+
+std::optional<std::string> ResultsStore::runReport(const std::string& run_id) const {
+  const std::optional<StoredRun> info = run(run_id);
+  if (!info) return std::nullopt;
+  const std::int64_t id = *parseId(run_id);
+  json report;
+  std::map<int, json> trials;
+  {
+    std::lock_guard lock(impl_->mutex);
+    Impl::Statement s(impl_.get(), "SELECT report FROM runs WHERE id = ?");
+    s.bind(1, id);
+    if (s.step() && !s.text(0).empty()) return s.text(0);
+    Impl::Statement t(impl_.get(),
+                      "SELECT trial, json FROM trials WHERE run_id = ? ORDER BY trial");
+    t.bind(1, id);
+    while (t.step())
+      trials[static_cast<int>(t.integer(0))] = json::parse(t.text(1), nullptr, false);
+  }
+  // No final report (the run goes on, or its process died): rebuild one from what was recorded.
+  report["scenario"] = info->record.scenario;
+  report["seeds"] = info->record.seeds;
+  report["trials"] = json::array();
+  std::map<int, std::vector<StoredPart>> parts_by_trial;
+  for (StoredPart& part : parts(run_id)) parts_by_trial[part.trial].push_back(std::move(part));
+  for (const auto& [trial, parts] : parts_by_trial) {
+    if (!trials.contains(trial)) {
+      json entry;
+      entry["seed"] = trial < static_cast<int>(info->record.seeds.size())
+                          ? info->record.seeds[static_cast<std::size_t>(trial)]
+                          : 0;
+      entry["sim_time_s"] = info->sim_time_s;
+      entry["wall_time_s"] = info->wall_time_s;
+      entry["operator_time_s"] = 0.0;
+      entry["partial"] = true;
+      json classes = json::object();
+      json list = json::array();
+      for (const StoredPart& part : parts) {
+        json& c = classes[part.part_class];
+        if (!c.is_object()) c = {{"placed", 0}, {"total", 0}, {"time_s", 0.0}};
+        c["placed"] = c.value("placed", 0) + (part.outcome == "placed" ? 1 : 0);
+        c["total"] = c.value("total", 0) + 1;
+        c["time_s"] = c.value("time_s", 0.0) + part.time_s;
+        list.push_back({{"id", part.part_id},
+                        {"class", part.part_class},
+                        {"outcome", part.outcome},
+                        {"attempts", part.attempts},
+                        {"time_s", part.time_s}});
+      }
+      entry["classes"] = classes;
+      entry["parts"] = list;
+      trials[trial] = entry;
+    }
+  }
+  for (auto& [trial, entry] : trials) report["trials"].push_back(entry);
+  return summarizeReport(report.dump());
+}
+
+std::vector<StoredEvent> ResultsStore::events(const std::string& run_id,
+                                              std::uint64_t after_sequence, int limit) const {
+  std::vector<StoredEvent> events;
+  const auto id = parseId(run_id);
+  if (!id) return events;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      "SELECT seq, trial, sim_time_s, type, json FROM events WHERE run_id = ? AND seq "
+      "> ? ORDER BY seq LIMIT ?");
+  s.bind(1, *id).bind(2, static_cast<std::int64_t>(after_sequence)).bind(3, std::int64_t{limit});
+  while (s.step()) {
+    events.push_back(StoredEvent{static_cast<std::uint64_t>(s.integer(0)),
+                                 static_cast<int>(s.integer(1)), s.real(2), s.text(3), s.text(4)});
+  }
+  return events;
+}
+
+std::int64_t ResultsStore::eventCount(const std::string& run_id) const {
+  const auto id = parseId(run_id);
+  if (!id) return 0;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(impl_.get(), "SELECT COUNT(*) FROM events WHERE run_id = ?");
+  s.bind(1, *id);
+  return s.step() ? s.integer(0) : 0;
+}
+
+std::string summarizeReport(const std::string& report_json) {
+  json report = json::parse(report_json);
+  int placed = 0;
+  int total = 0;
+  double sim_time_sum = 0.0;
+  int trial_count = 0;
+  struct ClassFigures {
+    int placed = 0;
+    int total = 0;
+    std::vector<double> times;
+  };
+  std::map<std::string, ClassFigures> classes;
+  const json trials = report.value("trials", json::array());
+  for (const json& trial : trials) {
+    ++trial_count;
+    sim_time_sum += trial.value("sim_time_s", 0.0);
+    // Bound to a local: items() of a temporary would dangle inside the loop.
+    const json trial_classes = trial.value("classes", json::object());
+    for (const auto& [name, figures] : trial_classes.items()) {
+      ClassFigures& c = classes[name];
+      c.placed += figures.value("placed", 0);
+      c.total += figures.value("total", 0);
+      c.times.push_back(figures.value("time_s", 0.0));
+      placed += figures.value("placed", 0);
+      total += figures.value("total", 0);
+    }
+  }
+  json summary;
+  summary["placed"] = placed;
+  summary["total"] = total;
+  summary["success_rate"] = total > 0 ? static_cast<double>(placed) / total : 0.0;
+  summary["sim_time_s_mean"] = trial_count > 0 ? sim_time_sum / trial_count : 0.0;
+  summary["classes"] = json::object();
+  for (const auto& [name, c] : classes) {
+    double mean = 0.0;
+    for (double t : c.times) mean += t;
+    mean = c.times.empty() ? 0.0 : mean / static_cast<double>(c.times.size());
+    double variance = 0.0;
+    for (double t : c.times) variance += (t - mean) * (t - mean);
+    // Sample standard deviation over trials (n - 1), as a table of repeated trials reports it.
+    const double std_s =
+        c.times.size() > 1 ? std::sqrt(variance / static_cast<double>(c.times.size() - 1)) : 0.0;
+    summary["classes"][name] = {
+        {"placed", c.placed}, {"total", c.total}, {"time_s_mean", mean}, {"time_s_std", std_s}};
+  }
+  report["summary"] = summary;
+  return report.dump();
+}
+
+}  // namespace evb::server

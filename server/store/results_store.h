@@ -1,0 +1,115 @@
+// The results store: runs, trials, parts and the tree's event log in one SQLite file (WAL), written
+// as a run goes so that a killed process loses at most the events not yet flushed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace evb::server {
+
+/// A failure of the store (cannot open, corrupt file, SQL error); the message names the file.
+struct StoreError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// What a run was started with (one row of `runs`).
+struct RunRecord {
+  std::string scenario;
+  std::vector<std::uint64_t> seeds;  // one per trial; a server run has one
+  std::string operator_mode;         // "web" | "auto"
+  double realtime_factor = 0.0;
+  double operator_fault_probability = 0.0;
+  std::string source;  // "serve" | "run" (headless command line)
+};
+
+/// A run as the store knows it: its record plus its latest progress.
+struct StoredRun {
+  std::string id;
+  RunRecord record;
+  std::string status;      // created | running | paused | finished | stopped | failed | interrupted
+  std::string created_at;  // ISO 8601 UTC
+  std::string finished_at;  // empty while it goes on
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  int parts_placed = 0;
+  int parts_total = 0;
+  int trials = 0;       // trials recorded so far
+  std::string failure;  // why it failed, when status is failed
+};
+
+/// One event of a run's log (tree status changes, operator requests, log lines).
+struct StoredEvent {
+  std::uint64_t sequence = 0;
+  int trial = 0;
+  double sim_time_s = 0.0;
+  std::string type;
+  std::string json;  // the payload, a JSON object
+};
+
+/// A part's outcome in one trial.
+struct StoredPart {
+  int trial = 0;
+  std::string part_id;
+  std::string part_class;
+  std::string outcome;  // placed | wrong_bin | dropped | not_grasped | not_detected | ...
+  int attempts = 0;
+  double time_s = 0.0;
+};
+
+/// The SQLite results store. Thread-safe (one connection behind a mutex). Guarantees: every call
+/// that returns has committed its rows; past runs are listed after a restart; runs that were still
+/// going when their process died are reported as `interrupted`.
+class ResultsStore {
+ public:
+  /// Opens (creating if needed) the store at `path`; ":memory:" gives a private in-memory store.
+  /// Marks runs left unfinished by a previous process as interrupted. Throws StoreError.
+  explicit ResultsStore(const std::string& path);
+  ~ResultsStore();
+  ResultsStore(const ResultsStore&) = delete;
+  ResultsStore& operator=(const ResultsStore&) = delete;
+
+  const std::string& path() const;
+
+  /// Inserts a new run with status "created"; returns its id ("1", "2", ...; never reused).
+  std::string beginRun(const RunRecord& record);
+  /// Updates the run's live progress (status and figures).
+  void updateProgress(const std::string& run_id, const std::string& status, double sim_time_s,
+                      double wall_time_s, int parts_placed, int parts_total);
+  /// Appends events in one transaction; events with a sequence already stored are ignored.
+  void appendEvents(const std::string& run_id, const std::vector<StoredEvent>& events);
+  /// Records (or replaces) one part's outcome as soon as it is final.
+  void recordPart(const std::string& run_id, const StoredPart& part);
+  /// Records one trial of the report JSON (`trials[i]` of docs/report.md), with its parts.
+  void recordTrial(const std::string& run_id, int trial, const std::string& trial_json);
+  /// Ends the run: final status, the whole report JSON (may be empty), the failure reason if any.
+  void finishRun(const std::string& run_id, const std::string& status,
+                 const std::string& report_json, const std::string& failure = "");
+  /// Removes a run and everything recorded for it (a run whose creation failed).
+  void deleteRun(const std::string& run_id);
+
+  /// Newest first, at most `limit`.
+  std::vector<StoredRun> listRuns(int limit = 200) const;
+  std::optional<StoredRun> run(const std::string& run_id) const;
+  /// The stored report; for a run without a final report, one built from its recorded trials and
+  /// parts. nullopt for an unknown id.
+  std::optional<std::string> runReport(const std::string& run_id) const;
+  std::vector<StoredPart> parts(const std::string& run_id) const;
+  /// Events with sequence > after_sequence, oldest first, at most `limit`.
+  std::vector<StoredEvent> events(const std::string& run_id, std::uint64_t after_sequence = 0,
+                                  int limit = 1000) const;
+  std::int64_t eventCount(const std::string& run_id) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Builds the report's `summary` (docs/report.md) from its `trials`; used by the store and by
+/// `evbsort run`. Input and output are JSON text.
+std::string summarizeReport(const std::string& report_json);
+
+}  // namespace evb::server
