@@ -34,31 +34,12 @@ std::string_view toString(SeedStream stream) {
   return "unknown";
 }
 
-// LEGACY-STEP: the first wave's constants, to check the refactor bit for bit.
 std::uint64_t SeedStreams::seed(SeedStream stream) const {
-  const std::uint64_t s = trial_seed_;
-  switch (stream) {
-    case SeedStream::kWorld:
-      return s;
-    case SeedStream::kSensors:
-      return s * 31 + 7;
-    case SeedStream::kLocalisation:
-      return s * 104729 + 3;
-    case SeedStream::kArmPlanners:
-      return s * 7 + 5;
-    case SeedStream::kArmPlans:
-      return s * 1000003;
-    case SeedStream::kSimulatedOperator:
-      return s * 7919 + 17;
-    case SeedStream::kObstacles:
-      return s * 104729 + 3;
-  }
-  (void)mix;
-  return s;
+  return mix(mix(trial_seed_) ^ (static_cast<std::uint64_t>(stream) + 1));
 }
 
 std::uint64_t SeedStreams::seed(SeedStream stream, std::uint64_t n) const {
-  return seed(stream) + n;
+  return mix(seed(stream) ^ mix(n));
 }
 
 }  // namespace evb::mission

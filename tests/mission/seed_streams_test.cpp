@@ -46,7 +46,7 @@ TEST(SeedStreams, DifferentTrialSeedsGiveDifferentStreamSeeds) {
   }
 }
 
-TEST(SeedStreams, DISABLED_DifferentStreamsOfOneTrialDiffer) {
+TEST(SeedStreams, DifferentStreamsOfOneTrialDiffer) {
   for (const std::uint64_t trial : kTrialSeeds) {
     const SeedStreams seeds(trial);
     for (std::size_t i = 0; i < std::size(kAllStreams); ++i) {
