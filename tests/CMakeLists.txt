@@ -21,6 +21,9 @@ foreach(suite bt sim perception planning skills mission server e2e browser)
   endif()
 endforeach()
 
+# Our files (OpenAPI document, URDF, occupancy map) through readers that are not ours.
+add_subdirectory(tools)
+
 # The one-way include graph of the modules (docs/architecture.md), and a check that the checker
 # itself catches a violating include on a small temporary tree.
 add_test(NAME check_deps COMMAND ${CMAKE_SOURCE_DIR}/scripts/check-deps

@@ -40,8 +40,12 @@ export function renderRuns(runs, selectedId, onSelect) {
     const row = document.createElement('tr');
     row.dataset.id = run.id;
     if (run.id === selectedId) row.classList.add('selected');
+    // Totals over the recorded trials; a run with none recorded yet shows its current trial.
+    const recorded = run.trials > 0;
+    const placed = recorded ? `${run.trials_placed}/${run.trials_total}` : `${run.parts_placed}/${run.parts_total}`;
+    const simTime = recorded ? run.trials_sim_time_s_mean : run.sim_time_s;
     const cells = [run.id, run.scenario, run.seed ?? '', run.operator, run.status,
-                   `${run.parts_placed}/${run.parts_total}`, `${Number(run.sim_time_s).toFixed(1)} s`];
+                   placed, `${Number(simTime).toFixed(1)} s`];
     for (const value of cells) {
       const cell = document.createElement('td');
       cell.textContent = value;
@@ -87,6 +91,28 @@ export function renderResults(report, runId) {
          `${Number(summary.sim_time_s_mean).toFixed(1)} (trial)`, ''], 'total');
   }
   drawChart(summary, names);
+  renderFailures(report);
+}
+
+// Every part that did not end in its bin, with the reason its last attempt failed.
+function renderFailures(report) {
+  const table = $('results-failures');
+  const body = table.querySelector('tbody');
+  body.innerHTML = '';
+  for (const trial of (report && report.trials) || []) {
+    for (const part of trial.parts || []) {
+      if (part.outcome === 'placed') continue;
+      const tr = document.createElement('tr');
+      for (const value of [trial.seed, part.id, part.outcome, part.failure_reason || '-',
+                           part.failure_attempt ?? '']) {
+        const td = document.createElement('td');
+        td.textContent = value;
+        tr.appendChild(td);
+      }
+      body.appendChild(tr);
+    }
+  }
+  table.hidden = body.children.length === 0;
 }
 
 // Per class: success (green, 0-100 %) and mean collection time (blue, scaled to the longest).

@@ -402,6 +402,9 @@ json storedRunJson(const StoredRun& run) {
               {"parts_placed", run.parts_placed},
               {"parts_total", run.parts_total},
               {"trials", run.trials},
+              {"trials_placed", run.trials_placed},
+              {"trials_total", run.trials_total},
+              {"trials_sim_time_s_mean", round3(run.trials_sim_time_s_mean)},
               {"failure", run.failure.empty() ? json(nullptr) : json(run.failure)}};
 }
 

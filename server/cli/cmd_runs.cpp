@@ -69,13 +69,19 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& act
     action = [options, open]() -> int {
       auto store = open();
       const std::vector<StoredRun> runs = store->listRuns(options->limit);
-      std::printf("%-5s %-12s %-9s %-6s %-11s %-8s %10s  %s\n", "id", "scenario", "seeds", "op",
-                  "status", "placed", "sim time", "created");
+      std::printf("%-5s %-12s %-9s %-6s %-11s %6s %-9s %14s  %s\n", "id", "scenario", "seeds", "op",
+                  "status", "trials", "placed", "sim time/trial", "created");
       for (const StoredRun& run : runs) {
-        std::printf("%-5s %-12s %-9s %-6s %-11s %3d/%-4d %9.1fs  %s\n", run.id.c_str(),
+        // Totals over the recorded trials; a run with none recorded yet shows its current one.
+        const bool recorded = run.trials > 0;
+        const int placed = recorded ? run.trials_placed : run.parts_placed;
+        const int total = recorded ? run.trials_total : run.parts_total;
+        const double sim_s = recorded ? run.trials_sim_time_s_mean : run.sim_time_s;
+        const std::string fraction = std::to_string(placed) + "/" + std::to_string(total);
+        std::printf("%-5s %-12s %-9s %-6s %-11s %6d %-9s %13.1fs  %s\n", run.id.c_str(),
                     run.record.scenario.c_str(), seedsText(run.record.seeds).c_str(),
-                    run.record.operator_mode.c_str(), run.status.c_str(), run.parts_placed,
-                    run.parts_total, run.sim_time_s, run.created_at.c_str());
+                    run.record.operator_mode.c_str(), run.status.c_str(), run.trials,
+                    fraction.c_str(), sim_s, run.created_at.c_str());
       }
       if (runs.empty()) std::printf("(no runs in %s)\n", options->db.c_str());
       return 0;
@@ -105,11 +111,16 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& act
       printResults(report);
       const std::vector<StoredPart> parts = store->parts(run->id);
       if (!parts.empty()) {
-        std::printf("\n%-5s %-22s %-16s %-14s %8s %9s\n", "trial", "part", "class", "outcome",
-                    "attempts", "time (s)");
+        std::printf("\n%-5s %-22s %-16s %-14s %8s %9s  %s\n", "trial", "part", "class", "outcome",
+                    "attempts", "time (s)", "why it failed (after attempt)");
         for (const StoredPart& part : parts) {
-          std::printf("%-5d %-22s %-16s %-14s %8d %9.1f\n", part.trial, part.part_id.c_str(),
-                      part.part_class.c_str(), part.outcome.c_str(), part.attempts, part.time_s);
+          const std::string why =
+              part.failure_reason.empty()
+                  ? std::string()
+                  : part.failure_reason + " (" + std::to_string(part.failure_attempt) + ")";
+          std::printf("%-5d %-22s %-16s %-14s %8d %9.1f  %s\n", part.trial, part.part_id.c_str(),
+                      part.part_class.c_str(), part.outcome.c_str(), part.attempts, part.time_s,
+                      why.c_str());
         }
       }
       return 0;

@@ -61,7 +61,57 @@ std::optional<sim::Pose2> KmrRobot::namedBasePose(const std::string& id) const {
   return scenario_.basePose(id);
 }
 
+void KmrRobot::startNavigation(const sim::Pose2& goal) {
+  attribution_.navigation_noted = false;
+  navigation_.start(goal);
+}
+
+skills::Progress KmrRobot::navigationProgress() {
+  return noted(navigation_.progress(), attribution_.navigation_noted, "navigate: ");
+}
+
+void KmrRobot::startGrasp(const skills::Detection& target) {
+  attribution_.arm_noted = false;
+  attribution_.part_id = target.part_id;
+  grasp_.start(target);
+}
+
+void KmrRobot::startPlace(const std::string& bin_id) {
+  attribution_.arm_noted = false;
+  place_.start(bin_id);
+}
+
+skills::Progress KmrRobot::armProgress() {
+  const skills::Progress progress = arm_.progress();
+  if (progress.state == skills::Progress::State::kSucceeded && arm_.activity() == "place") {
+    attribution_.part_id.clear();  // placed: later failures are not this part's
+  }
+  return noted(progress, attribution_.arm_noted, "");
+}
+
+skills::Progress KmrRobot::detectionProgress() {
+  const skills::Progress progress = detection_.progress();
+  if (progress.state == skills::Progress::State::kSucceeded) {
+    attribution_.part_id = detection_.detection().part_id;
+  }
+  // A search that finds nothing is no part's failure; a re-track of the current part is.
+  if (!attribution_.refining) return progress;
+  return noted(progress, attribution_.detection_noted, "detect: ");
+}
+
+skills::Progress KmrRobot::noted(skills::Progress progress, bool& noted,
+                                 const std::string& prefix) {
+  if (progress.state != skills::Progress::State::kFailed || noted) return progress;
+  noted = true;
+  if (attribution_.part_id.empty()) return progress;
+  PartLog& log = ledger_.log(attribution_.part_id);
+  log.last_failure = prefix + progress.reason;
+  log.last_failure_attempt = log.attempts;
+  return progress;
+}
+
 void KmrRobot::startLookAtTable() {
+  attribution_.arm_noted = false;
   arm_.begin("look_at_table");
   const sim::ArmConfig goal = sim::toArmConfig(scenario_.look_at_table_rad);
   if ((io_.armJointPositions() - goal).cwiseAbs().maxCoeff() < 1e-3) return;  // already there
@@ -94,6 +144,8 @@ std::optional<std::string> KmrRobot::binOfHeldPart() const {
 
 void KmrRobot::startDetection(sim::PartClass part_class,
                               const std::optional<skills::Detection>& prior) {
+  attribution_.detection_noted = false;
+  attribution_.refining = prior.has_value();
   detection_.start(part_class, prior);
 }
 
@@ -105,6 +157,7 @@ void KmrRobot::giveUpPart(const std::string& part_id, sim::PartClass part_class,
   PartLog& log = ledger_.log(part_id);
   log.given_up = true;
   log.give_up_reason = reason;
+  if (attribution_.part_id == part_id) attribution_.part_id.clear();
 }
 
 void KmrRobot::relocalise(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {

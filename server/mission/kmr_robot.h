@@ -61,13 +61,13 @@ class KmrRobot final : public skills::Robot {
   std::vector<skills::NamedPose> viewPoints(std::optional<sim::PartClass> for_class) const override;
   std::vector<skills::NamedPose> candidateBasePoses() const override;
   std::optional<sim::Pose2> namedBasePose(const std::string& id) const override;
-  void startNavigation(const sim::Pose2& goal) override { navigation_.start(goal); }
-  skills::Progress navigationProgress() override { return navigation_.progress(); }
+  void startNavigation(const sim::Pose2& goal) override;
+  skills::Progress navigationProgress() override;
   void cancelNavigation() override { navigation_.cancel(); }
   void startLookAtTable() override;
-  void startGrasp(const skills::Detection& target) override { grasp_.start(target); }
-  void startPlace(const std::string& bin_id) override { place_.start(bin_id); }
-  skills::Progress armProgress() override { return arm_.progress(); }
+  void startGrasp(const skills::Detection& target) override;
+  void startPlace(const std::string& bin_id) override;
+  skills::Progress armProgress() override;
   void cancelArm() override { arm_.cancel(); }
   bool isReachable(const skills::Detection& target) override;
   bool isReachableFrom(const skills::Detection& target, const sim::Pose2& base) override;
@@ -75,7 +75,7 @@ class KmrRobot final : public skills::Robot {
   std::optional<std::string> binOfHeldPart() const override;
   void startDetection(sim::PartClass part_class,
                       const std::optional<skills::Detection>& prior) override;
-  skills::Progress detectionProgress() override { return detection_.progress(); }
+  skills::Progress detectionProgress() override;
   skills::Detection detection() const override { return detection_.detection(); }
   void cancelDetection() override { detection_.cancel(); }
   void giveUpPart(const std::string& part_id, sim::PartClass part_class,
@@ -94,6 +94,15 @@ class KmrRobot final : public skills::Robot {
   std::string currentActivity() const;
 
  private:
+  // The report's account of why a part failed: each failed action is noted once against the
+  // part the robot is working on (the one it detected or grasped last, until it is placed).
+  struct Attribution {
+    std::string part_id;
+    bool navigation_noted = false, arm_noted = false, detection_noted = false;
+    bool refining = false;  // the detection running re-tracks the current part
+  };
+  skills::Progress noted(skills::Progress progress, bool& noted, const std::string& prefix);
+
   RobotIo& io_;
   const sim::Scenario& scenario_;
   PartLedger& ledger_;
@@ -106,6 +115,7 @@ class KmrRobot final : public skills::Robot {
   GraspTask grasp_;
   PlaceTask place_;
   DetectionDriver detection_;
+  Attribution attribution_;
 };
 
 }  // namespace evb::mission

@@ -79,6 +79,8 @@ std::string toJson(const MissionReport& report, int indent) {
                             {"class", part.part_class},
                             {"outcome", part.outcome},
                             {"attempts", part.attempts},
+                            {"failure_reason", part.failure_reason},
+                            {"failure_attempt", part.failure_attempt},
                             {"time_s", part.time_s},
                             {"final_position_m", part.final_position_m}});
     }

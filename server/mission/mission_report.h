@@ -18,6 +18,8 @@ struct PartResult {
   int attempts = 0;
   double time_s = 0.0;  // sim time from its detection request to its release (0 if never)
   std::array<double, 3> final_position_m{};  // where the part lies at the end (truth), W frame
+  std::string failure_reason{};  // why its last attempt failed ("" when placed or nothing known)
+  int failure_attempt = 0;       // the grasp attempts made by then (0: before any grasp)
 };
 
 /// The parts of one class in one trial.

@@ -18,7 +18,8 @@ struct PartLog {
   int detections = 0;
   bool given_up = false;
   std::string give_up_reason;
-  std::string last_failure;  // why its last grasp or place attempt failed ("" if none did)
+  std::string last_failure;  // the robot's failure message of its last failed action ("" if none)
+  int last_failure_attempt = 0;  // the grasp attempts made by then (0: it failed before any grasp)
   double first_request_time_s = -1.0;
   double release_time_s = -1.0;
   bool dropped = false;  // lost while carrying

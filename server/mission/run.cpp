@@ -420,6 +420,12 @@ struct Run::Impl : bt::StatusObserver {
         const Eigen::Vector3d p = state.X_WO.translation();
         part.final_position_m = {p.x(), p.y(), p.z()};
       }
+      if (entry != nullptr && part.outcome != "placed") {
+        // The tree's reason when it gave the part up (the skill's message that ended its last
+        // try), else the robot's last failed action on it.
+        part.failure_reason = entry->given_up ? entry->give_up_reason : entry->last_failure;
+        part.failure_attempt = entry->given_up ? entry->attempts : entry->last_failure_attempt;
+      }
       if (entry != nullptr) {
         part.attempts = entry->attempts;
         if (entry->release_time_s >= 0 && entry->first_request_time_s >= 0) {

@@ -53,6 +53,8 @@ CREATE TABLE IF NOT EXISTS parts (
   outcome TEXT NOT NULL,
   attempts INTEGER NOT NULL,
   time_s REAL NOT NULL,
+  failure_reason TEXT NOT NULL DEFAULT '',
+  failure_attempt INTEGER NOT NULL DEFAULT 0,
   PRIMARY KEY (run_id, trial, part_id)
 );
 CREATE TABLE IF NOT EXISTS events (
@@ -170,7 +172,13 @@ struct ResultsStore::Impl {
       "id, scenario, seeds, operator, realtime_factor, operator_faults, source, status, "
       "created_at, "
       "finished_at, sim_time_s, wall_time_s, parts_placed, parts_total, failure, "
-      "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id)";
+      "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id), "
+      // Totals over the run's recorded trials, for runs of several trials.
+      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND p.outcome = 'placed' AND "
+      "p.trial IN (SELECT trial FROM trials t WHERE t.run_id = runs.id)), "
+      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND "
+      "p.trial IN (SELECT trial FROM trials t WHERE t.run_id = runs.id)), "
+      "(SELECT AVG(t.sim_time_s) FROM trials t WHERE t.run_id = runs.id)";
 
   static StoredRun readRun(const Statement& s) {
     StoredRun run;
@@ -192,16 +200,36 @@ struct ResultsStore::Impl {
     run.parts_total = static_cast<int>(s.integer(13));
     run.failure = s.text(14);
     run.trials = static_cast<int>(s.integer(15));
+    run.trials_placed = static_cast<int>(s.integer(16));
+    run.trials_total = static_cast<int>(s.integer(17));
+    run.trials_sim_time_s_mean = s.real(18);
     return run;
   }
 
   void insertPart(std::int64_t id, const StoredPart& part) {
     Statement s(this,
                 "INSERT OR REPLACE INTO parts (run_id, trial, part_id, class, outcome, attempts, "
-                "time_s) VALUES (?, ?, ?, ?, ?, ?, ?)");
+                "time_s, failure_reason, failure_attempt) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
     s.bind(1, id).bind(2, std::int64_t{part.trial}).bind(3, part.part_id).bind(4, part.part_class);
     s.bind(5, part.outcome).bind(6, std::int64_t{part.attempts}).bind(7, part.time_s);
+    s.bind(8, part.failure_reason).bind(9, std::int64_t{part.failure_attempt});
     s.run();
+  }
+
+  // Stores written before parts carried their failure reason gain the columns (empty, 0).
+  void addMissingPartColumns() {
+    bool has_reason = false, has_attempt = false;
+    {
+      Statement s(this, "PRAGMA table_info(parts)");
+      while (s.step()) {
+        has_reason = has_reason || s.text(1) == "failure_reason";
+        has_attempt = has_attempt || s.text(1) == "failure_attempt";
+      }
+    }
+    if (!has_reason) exec("ALTER TABLE parts ADD COLUMN failure_reason TEXT NOT NULL DEFAULT ''");
+    if (!has_attempt) {
+      exec("ALTER TABLE parts ADD COLUMN failure_attempt INTEGER NOT NULL DEFAULT 0");
+    }
   }
 };
 
@@ -222,6 +250,7 @@ ResultsStore::ResultsStore(const std::string& path) : impl_(std::make_unique<Imp
     impl_->exec("PRAGMA synchronous=NORMAL");
     impl_->exec("PRAGMA foreign_keys=ON");
     impl_->exec(kSchema);
+    impl_->addMissingPartColumns();
     impl_->exec(
         "UPDATE runs SET status = 'interrupted' WHERE status IN ('created', 'running', "
         "'paused')");
@@ -318,6 +347,8 @@ void ResultsStore::recordTrial(const std::string& run_id, int trial,
       part.outcome = p.value("outcome", "");
       part.attempts = p.value("attempts", 0);
       part.time_s = p.value("time_s", 0.0);
+      part.failure_reason = p.value("failure_reason", "");
+      part.failure_attempt = p.value("failure_attempt", 0);
       impl_->insertPart(*id, part);
     }
   }
@@ -374,12 +405,20 @@ std::vector<StoredPart> ResultsStore::parts(const std::string& run_id) const {
   if (!id) return parts;
   std::lock_guard lock(impl_->mutex);
   Impl::Statement s(impl_.get(),
-                    "SELECT trial, part_id, class, outcome, attempts, time_s FROM parts WHERE "
-                    "run_id = ? ORDER BY trial, rowid");
+                    "SELECT trial, part_id, class, outcome, attempts, time_s, failure_reason, "
+                    "failure_attempt FROM parts WHERE run_id = ? ORDER BY trial, rowid");
   s.bind(1, *id);
   while (s.step()) {
-    parts.push_back(StoredPart{static_cast<int>(s.integer(0)), s.text(1), s.text(2), s.text(3),
-                               static_cast<int>(s.integer(4)), s.real(5)});
+    StoredPart part;
+    part.trial = static_cast<int>(s.integer(0));
+    part.part_id = s.text(1);
+    part.part_class = s.text(2);
+    part.outcome = s.text(3);
+    part.attempts = static_cast<int>(s.integer(4));
+    part.time_s = s.real(5);
+    part.failure_reason = s.text(6);
+    part.failure_attempt = static_cast<int>(s.integer(7));
+    parts.push_back(std::move(part));
   }
   return parts;
 }
@@ -429,6 +468,8 @@ std::optional<std::string> ResultsStore::runReport(const std::string& run_id) co
                         {"class", part.part_class},
                         {"outcome", part.outcome},
                         {"attempts", part.attempts},
+                        {"failure_reason", part.failure_reason},
+                        {"failure_attempt", part.failure_attempt},
                         {"time_s", part.time_s}});
       }
       entry["classes"] = classes;

@@ -39,6 +39,10 @@ struct StoredRun {
   int parts_total = 0;
   int trials = 0;       // trials recorded so far
   std::string failure;  // why it failed, when status is failed
+  // Over the recorded trials (parts_placed / parts_total and sim_time_s are the latest trial's).
+  int trials_placed = 0;
+  int trials_total = 0;
+  double trials_sim_time_s_mean = 0.0;
 };
 
 /// One event of a run's log (tree status changes, operator requests, log lines).
@@ -58,6 +62,8 @@ struct StoredPart {
   std::string outcome;  // placed | wrong_bin | dropped | not_grasped | not_detected | ...
   int attempts = 0;
   double time_s = 0.0;
+  std::string failure_reason{};  // why its last attempt failed ("" when placed)
+  int failure_attempt = 0;       // the grasp attempts made by then
 };
 
 /// The SQLite results store. Thread-safe (one connection behind a mutex). Guarantees: every call

@@ -7,6 +7,7 @@ evb_add_test_suite(evb_mission_tests unit
 evb_add_test_suite(evb_mission_pieces_tests unit
   SOURCES arm_executor_test.cpp
           navigation_driver_test.cpp
+          kmr_robot_test.cpp
           operator_desk_test.cpp
           release_spots_test.cpp
           seed_streams_test.cpp

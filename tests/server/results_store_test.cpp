@@ -3,6 +3,7 @@
 #include "server/store/results_store.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -194,6 +195,86 @@ TEST(ResultsStore, AnUnopenablePathIsAnErrorNamingIt) {
   } catch (const StoreError& error) {
     EXPECT_NE(std::string(error.what()).find("/nonexistent-dir/x/evbsort.db"), std::string::npos);
   }
+}
+
+TEST(ResultsStore, APartsFailureReasonIsStoredAndListedTotalsCoverEveryTrial) {
+  const std::string path = freshDb("reasons");
+  ResultsStore store(path);
+  RunRecord two = record("mini", 1);
+  two.seeds = {1, 2};
+  const std::string id = store.beginRun(two);
+  const auto trial = [](std::uint64_t seed, double sim_s, const char* outcome) {
+    return json{{"seed", seed},
+                {"sim_time_s", sim_s},
+                {"parts",
+                 {{{"id", "battery_module_1"},
+                   {"class", "battery_module"},
+                   {"outcome", "placed"},
+                   {"attempts", 1},
+                   {"time_s", 30.0}},
+                  {{"id", "l_bracket_1"},
+                   {"class", "l_bracket"},
+                   {"outcome", outcome},
+                   {"attempts", 2},
+                   {"failure_reason", std::string(outcome) == "placed" ? "" : "Grasp: no_ik"},
+                   {"failure_attempt", std::string(outcome) == "placed" ? 0 : 2},
+                   {"time_s", 0.0}}}}}
+        .dump();
+  };
+  store.recordTrial(id, 0, trial(1, 300.0, "placed"));
+  store.updateProgress(id, "running", 100.0, 5.0, 0, 2);  // the second trial's progress
+  store.recordTrial(id, 1, trial(2, 500.0, "not_grasped"));
+  store.finishRun(id, "finished", "");
+
+  const std::vector<StoredPart> parts = store.parts(id);
+  ASSERT_EQ(parts.size(), 4u);
+  EXPECT_EQ(parts[3].part_id, "l_bracket_1");
+  EXPECT_EQ(parts[3].failure_reason, "Grasp: no_ik");
+  EXPECT_EQ(parts[3].failure_attempt, 2);
+  EXPECT_EQ(parts[1].failure_reason, "");
+  const std::vector<StoredRun> runs = store.listRuns();
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].trials, 2);
+  EXPECT_EQ(runs[0].trials_placed, 3);
+  EXPECT_EQ(runs[0].trials_total, 4);
+  EXPECT_DOUBLE_EQ(runs[0].trials_sim_time_s_mean, 400.0);
+  // A report rebuilt from the parts carries the reason too.
+  const json report = json::parse(store.runReport(id).value_or("{}"));
+  EXPECT_NE(report.dump().find("Grasp: no_ik"), std::string::npos);
+}
+
+TEST(ResultsStore, AStoreWrittenBeforePartsHadReasonsOpensAndKeepsItsParts) {
+  const std::string path = freshDb("old_schema");
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+    // The parts table as the first stores wrote it.
+    ASSERT_EQ(sqlite3_exec(db,
+                           "CREATE TABLE parts (run_id INTEGER NOT NULL, trial INTEGER NOT NULL, "
+                           "part_id TEXT NOT NULL, class TEXT NOT NULL, outcome TEXT NOT NULL, "
+                           "attempts INTEGER NOT NULL, time_s REAL NOT NULL, PRIMARY KEY "
+                           "(run_id, trial, part_id));"
+                           "INSERT INTO parts VALUES (1, 0, 'l_bracket_1', 'l_bracket', "
+                           "'not_grasped', 3, 0.0);",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  ResultsStore store(path);
+  const std::vector<StoredPart> parts = store.parts("1");
+  ASSERT_EQ(parts.size(), 1u);
+  EXPECT_EQ(parts[0].outcome, "not_grasped");
+  EXPECT_EQ(parts[0].failure_reason, "");
+  const std::string id = store.beginRun(record("mini", 3));
+  store.recordPart(id, {0, "cover_plate_a_1", "cover_plate_a", "dropped", 1, 0.0, "place: x", 1});
+  bool found = false;
+  for (const StoredPart& part : store.parts(id)) {
+    if (part.part_id != "cover_plate_a_1") continue;
+    found = true;
+    EXPECT_EQ(part.failure_reason, "place: x");
+    EXPECT_EQ(part.failure_attempt, 1);
+  }
+  EXPECT_TRUE(found);
 }
 
 }  // namespace
