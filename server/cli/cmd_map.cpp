@@ -3,6 +3,7 @@
 // format.
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -54,6 +55,9 @@ void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
         map_options.reachable_from.reset();
         grid = sim::OccupancyMapBuilder(map_options).build(scene);
       }
+      // The folder of --out is made if missing, as a user naming maps/case_a.yaml expects.
+      const std::filesystem::path folder = std::filesystem::path(options->out).parent_path();
+      if (!folder.empty()) std::filesystem::create_directories(folder);
       sim::saveOccupancyMap(grid, options->out);
       const auto count = [&](int v) {
         return static_cast<long>(std::count(grid.cells.begin(), grid.cells.end(), v));

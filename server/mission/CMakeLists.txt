@@ -15,6 +15,7 @@ add_library(evb_mission STATIC
   simulated_operator_agent.cpp
   environment.cpp
   simulated_trial.cpp
+  trial_scoring.cpp
   mission_report.cpp
   run.cpp
 )

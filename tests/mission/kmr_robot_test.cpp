@@ -9,18 +9,10 @@
 #include "sim/robot_model.h"
 #include "sim/scenario.h"
 #include "tests/support/fake_robot_io.h"
+#include "tests/support/floor_map.h"
 
 namespace evb::mission {
 namespace {
-
-std::shared_ptr<const planning::OccupancyMap> freeFloor() {
-  sim::OccupancyGrid grid;
-  grid.resolution_m = 0.1;
-  grid.width = grid.height = 100;
-  grid.origin = {-5.0, -5.0, 0.0};
-  grid.cells.assign(static_cast<std::size_t>(grid.width) * grid.height, 0);
-  return std::make_shared<const planning::OccupancyMap>(grid);
-}
 
 struct Fixture {
   sim::Scenario scenario = sim::loadScenario(sim::scenarioPath("mini", EVB_SOURCE_ROOT));
@@ -29,7 +21,8 @@ struct Fixture {
   testing::FakeRobotIo io;
   SeedStreams seeds{1};
   PartLedger ledger;
-  KmrRobot robot{io, CellKnowledge{scenario, model, freeFloor()}, seeds, ledger, options()};
+  KmrRobot robot{io, CellKnowledge{scenario, model, testing::openFloor(10.0, 0.1, /*walls=*/false)},
+                 seeds, ledger, options()};
 
   static KmrRobotOptions options() {
     KmrRobotOptions options;

@@ -7,32 +7,18 @@
 #include <cmath>
 
 #include "tests/support/fake_robot_io.h"
+#include "tests/support/floor_map.h"
 
 namespace evb::mission {
 namespace {
-
-// A free 12 x 12 m floor with a wall all round, 5 cm cells, centred on the origin.
-std::shared_ptr<const planning::OccupancyMap> walledFloor() {
-  sim::OccupancyGrid grid;
-  grid.resolution_m = 0.05;
-  grid.width = grid.height = 240;
-  grid.origin = {-6.0, -6.0, 0.0};
-  grid.cells.assign(static_cast<std::size_t>(grid.width) * grid.height, 0);
-  for (int i = 0; i < grid.width; ++i) {
-    for (int edge : {0, grid.width - 1}) {
-      grid.cells[static_cast<std::size_t>(edge) * grid.width + i] = 100;
-      grid.cells[static_cast<std::size_t>(i) * grid.width + edge] = 100;
-    }
-  }
-  return std::make_shared<const planning::OccupancyMap>(grid);
-}
 
 struct Drive {
   testing::FakeRobotIo io;
   NavigationDriver driver;
 
   explicit Drive(NavigationDriverOptions options = {})
-      : driver(io, walledFloor(), planning::NavigatorConfig{}, options) {
+      : driver(io, testing::openFloor(12.0, 0.05, /*walls=*/true), planning::NavigatorConfig{},
+               options) {
     driver.relocalise({0.0, 0.0, 0.0}, 0.01, 0.005);
   }
 
