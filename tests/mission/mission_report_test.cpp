@@ -20,6 +20,10 @@ MissionReport twoTrials() {
     trial.classes["battery_module"] = {8 - i, 8, 300.0};
     trial.parts.push_back(
         {"battery_module_1", "battery_module", i == 0 ? "placed" : "dropped", i + 1, 30.0});
+    if (i == 1) {
+      trial.parts.back().failure_reason = "navigate: blocked";
+      trial.parts.back().failure_attempt = 2;
+    }
     report.trials.push_back(trial);
   }
   return report;
@@ -38,6 +42,9 @@ TEST(MissionReport, SummaryCountsPlacedPartsAndMeanTimes) {
   EXPECT_NEAR(plates["time_s_std"].get<double>(), std::sqrt(200.0), 1e-9);
   EXPECT_EQ(json["trials"][1]["parts"][0]["outcome"], "dropped");
   EXPECT_EQ(json["trials"][1]["parts"][0]["attempts"], 2);
+  EXPECT_EQ(json["trials"][1]["parts"][0]["failure_reason"], "navigate: blocked");
+  EXPECT_EQ(json["trials"][1]["parts"][0]["failure_attempt"], 2);
+  EXPECT_EQ(json["trials"][0]["parts"][0]["failure_reason"], "");
 }
 
 TEST(MissionReport, TablePrintsClassesInCollectionOrderAndTotals) {
