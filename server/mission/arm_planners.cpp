@@ -44,14 +44,18 @@ int ArmPlanners::bodyIdOf(const std::string& name) {
 std::optional<sim::JointTrajectory> ArmPlanners::planTo(const sim::ArmConfig& goal,
                                                         const sim::Pose2& base,
                                                         const std::string& what,
-                                                        std::string* failure) {
+                                                        std::string* failure,
+                                                        const std::vector<int>& ignored_body_ids,
+                                                        planning::ArmFailure* failure_kind) {
   prepareScene(base);
   planning::ArmPlanRequest request;
   request.start = io_.armJointPositions();
   request.goal = goal;
   request.time_limit_s = options_.plan_time_limit_s;
   request.seed = seeds_.seed(SeedStream::kArmPlans, ++plans_);
+  request.check.ignored_body_ids = ignored_body_ids;
   const planning::ArmPlanResult result = planner_.plan(request);
+  if (failure_kind != nullptr) *failure_kind = result.failure;
   if (!result.ok()) {
     if (failure != nullptr) *failure = failureMessage(what, result.failure, result.message);
     return std::nullopt;

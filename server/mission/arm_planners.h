@@ -38,7 +38,9 @@ class ArmPlanners {
   /// A timed collision-free motion from the current arm configuration to `goal`, the base at
   /// `base`; the failure as "what: reason (details)" otherwise.
   std::optional<sim::JointTrajectory> planTo(const sim::ArmConfig& goal, const sim::Pose2& base,
-                                             const std::string& what, std::string* failure);
+                                             const std::string& what, std::string* failure,
+                                             const std::vector<int>& ignored_body_ids = {},
+                                             planning::ArmFailure* failure_kind = nullptr);
 
   /// "what: reason (details)" for a planner's failure.
   static std::string failureMessage(const std::string& what, planning::ArmFailure failure,

@@ -96,10 +96,18 @@ void PlaceTask::start(const std::string& bin_id) {
     ledger_.log(part_id).release_time_s = io_.time();
     ++placed_per_bin_[placed_key];
     missionLog()->debug("t={:.1f}s: released {}", io_.time(), part_id);
+    const sim::ArmConfig view = sim::toArmConfig(scenario_.look_at_table_rad);
     std::string failure;
-    const std::optional<sim::JointTrajectory> back =
-        planners_.planTo(sim::toArmConfig(scenario_.look_at_table_rad), nav_.estimate(),
-                         "place: back to the view pose", &failure);
+    planning::ArmFailure kind = planning::ArmFailure::kNone;
+    std::optional<sim::JointTrajectory> back = planners_.planTo(
+        view, nav_.estimate(), "place: back to the view pose", &failure, {}, &kind);
+    if (!back && kind == planning::ArmFailure::kStartInCollision) {
+      // The part just let go may lie against the cup or the camera (a low release): leaving it
+      // means moving away from it, so it is no obstacle for this motion. Left hanging in the
+      // bin, the arm would be driven to the next view point and into the tray.
+      back = planners_.planTo(view, nav_.estimate(), "place: back to the view pose", &failure,
+                              {planners_.bodyIdOf(part_id)});
+    }
     if (back) {
       arm_.queueTrajectory(*back);
     } else {
