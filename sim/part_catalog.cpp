@@ -8,6 +8,10 @@
 
 namespace evb::sim {
 
+namespace {
+constexpr double kMaxPartExtent_m = 2.0;  // box and grasp-face sizes, and centres' distance from O
+}  // namespace
+
 std::vector<Shape> PartClassSpec::shapes() const {
   std::vector<Shape> out;
   for (const PartBox& box : boxes) {
@@ -45,8 +49,10 @@ PartCatalog PartCatalog::load(const std::string& path) {
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       JsonNode b = boxes.at(i);
       b.allowOnly({"center_m", "size_m"});
-      PartBox box{b.at("center_m").vec3(), b.at("size_m").vec3()};
-      if (box.size_m.minCoeff() <= 0.0) b.at("size_m").fail("expected positive sizes");
+      // A part the gripper can carry: boxes of at most 2 m within 2 m of O (a 1e308 m box would
+      // give an infinite mass and a NaN inertia).
+      PartBox box{b.at("center_m").vec3In(-kMaxPartExtent_m, kMaxPartExtent_m),
+                  b.at("size_m").sizes3(kMaxPartExtent_m)};
       volume += box.size_m.prod();
       spec.boxes.push_back(box);
     }
@@ -81,9 +87,8 @@ PartCatalog PartCatalog::load(const std::string& path) {
     }
     JsonNode g = c.at("grasp_face");
     g.allowOnly({"center_m", "size_m"});
-    spec.grasp_face_center_m = g.at("center_m").vec3();
-    spec.grasp_face_size_m = g.at("size_m").vec2();
-    if (spec.grasp_face_size_m.minCoeff() <= 0.0) g.at("size_m").fail("expected positive sizes");
+    spec.grasp_face_center_m = g.at("center_m").vec3In(-kMaxPartExtent_m, kMaxPartExtent_m);
+    spec.grasp_face_size_m = g.at("size_m").sizes2(kMaxPartExtent_m);
     catalog.classes_[static_cast<std::size_t>(*part_class)] = spec;
     catalog.classes_[static_cast<std::size_t>(*part_class)].part_class = *part_class;
   }

@@ -61,6 +61,9 @@ RobotModel RobotModel::load(const std::string& json_path) {
   model.json_path_ = json_path;
   std::filesystem::path dir = std::filesystem::path(json_path).parent_path();
   model.urdf_path_ = (dir / root.string("urdf")).string();
+  if (std::string problem = detail::assetFileProblem(model.urdf_path_); !problem.empty()) {
+    root.at("urdf").fail(problem);
+  }
 
   // --- URDF ----------------------------------------------------------------------------------
   urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDFFile(model.urdf_path_);

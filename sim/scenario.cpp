@@ -17,6 +17,21 @@ using detail::Rect2;
 
 namespace {
 
+// Sane maxima (docs/scenario.md, "Limits"): what one mobile manipulator can serve, and what keeps
+// the occupancy map and the planners' grids (5 cm cells, over the workspace) small.
+constexpr double kMaxCoordinate_m = 50.0;     // |x|, |y|, |z| of workspace corners and box centres
+constexpr double kMaxWorkspaceSide_m = 50.0;  // the walled area, per axis
+constexpr double kMaxWallHeight_m = 10.0;     // enclosing walls
+constexpr double kMaxWallThickness_m = 1.0;
+constexpr double kMaxTableSide_m = 10.0;    // tray and table, per axis
+constexpr double kMaxTrayFloorTop_m = 1.5;  // the arm works top-down on the tray floor
+constexpr double kMaxTrayWallHeight_m = 0.5;
+constexpr double kMaxStaticBoxSide_m = kMaxWorkspaceSide_m;
+constexpr double kMaxBinSide_m = 2.0;
+constexpr int kMaxAttempts = 100;
+constexpr double kMaxObstacleDistance_m = 100.0;  // ahead_*_m, lateral_max_m
+constexpr double kMaxObstacleSide_m = 10.0;
+
 Eigen::Isometry3d poseOnFloor(const Pose2& p, double z) {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -138,7 +153,9 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
   auto resolve = [&](const std::string& key) {
     JsonNode n = root.at(key);
     fs::path p = fs::path(s.assets_dir) / n.string();
-    if (!fs::exists(p)) n.fail("file not found: " + p.string());
+    // A directory, /dev/zero or a huge file would otherwise reach the readers (the behaviour tree
+    // is read later, by the mission, which would read /dev/zero until memory runs out).
+    if (std::string problem = detail::assetFileProblem(p); !problem.empty()) n.fail(problem);
     return p.string();
   };
   s.robot_file = resolve("robot");
@@ -149,26 +166,32 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
 
   JsonNode ws = root.at("workspace");
   ws.allowOnly({"min_m", "max_m", "wall_height_m", "wall_thickness_m"});
-  s.workspace_min_m = ws.at("min_m").vec2();
-  s.workspace_max_m = ws.at("max_m").vec2();
-  if ((s.workspace_max_m - s.workspace_min_m).minCoeff() <= 1.0) {
+  s.workspace_min_m = ws.at("min_m").vec2In(-kMaxCoordinate_m, kMaxCoordinate_m);
+  s.workspace_max_m = ws.at("max_m").vec2In(-kMaxCoordinate_m, kMaxCoordinate_m);
+  Eigen::Vector2d ws_size = s.workspace_max_m - s.workspace_min_m;
+  if (ws_size.minCoeff() <= 1.0) {
     ws.fail("max_m must exceed min_m by more than 1 m on both axes");
   }
-  s.wall_height_m = ws.positive("wall_height_m");
-  s.wall_thickness_m = ws.positive("wall_thickness_m");
+  if (ws_size.maxCoeff() > kMaxWorkspaceSide_m) {
+    ws.fail("the workspace is " + detail::numberText(ws_size.x()) + " x " +
+            detail::numberText(ws_size.y()) + " m; at most " +
+            detail::numberText(kMaxWorkspaceSide_m) + " m a side");
+  }
+  s.wall_height_m = ws.at("wall_height_m").positiveAtMost(kMaxWallHeight_m);
+  s.wall_thickness_m = ws.at("wall_thickness_m").positiveAtMost(kMaxWallThickness_m);
   Rect2 workspace{0.5 * (s.workspace_min_m + s.workspace_max_m),
                   0.5 * (s.workspace_max_m - s.workspace_min_m), 0.0};
 
   JsonNode tray = root.at("tray");
   tray.allowOnly({"center_m", "outer_size_m", "floor_top_z_m", "floor_thickness_m", "wall_height_m",
                   "wall_thickness_m", "table_size_m", "tray_color", "table_color"});
-  s.tray.center_m = tray.at("center_m").vec2();
-  s.tray.outer_size_m = tray.at("outer_size_m").vec2();
-  s.tray.floor_top_z_m = tray.positive("floor_top_z_m");
+  s.tray.center_m = tray.at("center_m").vec2In(-kMaxCoordinate_m, kMaxCoordinate_m);
+  s.tray.outer_size_m = tray.at("outer_size_m").sizes2(kMaxTableSide_m);
+  s.tray.floor_top_z_m = tray.at("floor_top_z_m").positiveAtMost(kMaxTrayFloorTop_m);
   s.tray.floor_thickness_m = tray.positive("floor_thickness_m");
-  s.tray.wall_height_m = tray.positive("wall_height_m");
+  s.tray.wall_height_m = tray.at("wall_height_m").positiveAtMost(kMaxTrayWallHeight_m);
   s.tray.wall_thickness_m = tray.positive("wall_thickness_m");
-  s.tray.table_size_m = tray.at("table_size_m").vec2();
+  s.tray.table_size_m = tray.at("table_size_m").sizes2(kMaxTableSide_m);
   s.tray.tray_color = tray.at("tray_color").color();
   s.tray.table_color = tray.at("table_color").color();
   if (s.tray.outer_size_m.minCoeff() <= 4 * s.tray.wall_thickness_m) {
@@ -198,9 +221,9 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
       for (std::size_t k = 0; k < boxes.size(); ++k) {
         JsonNode bx = boxes.at(k);
         bx.allowOnly({"center_m", "size_m", "yaw_deg"});
-        StaticBox box{bx.at("center_m").vec3(), bx.at("size_m").vec3(),
+        StaticBox box{bx.at("center_m").vec3In(-kMaxCoordinate_m, kMaxCoordinate_m),
+                      bx.at("size_m").sizes3(kMaxStaticBoxSide_m),
                       bx.number("yaw_deg", 0.0) * M_PI / 180.0};
-        if (box.size_m.minCoeff() <= 0.0) bx.at("size_m").fail("expected positive sizes");
         spec.boxes.push_back(box);
         obstacles2d.emplace_back(
             spec.name, Rect2{box.center_m.head<2>(), 0.5 * box.size_m.head<2>(), box.yaw_rad});
@@ -301,10 +324,20 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
       b.at("class").fail("a second bin for class " + std::string(toString(bin.part_class)));
     }
     bin.pose = b.at("pose").pose2();
-    bin.size_m = b.at("size_m").vec3();
-    if (bin.size_m.minCoeff() <= 0.0) b.at("size_m").fail("expected positive sizes");
+    bin.size_m = b.at("size_m").sizes3(kMaxBinSide_m);
     bin.wall_thickness_m = b.positive("wall_thickness_m");
+    if (2.0 * bin.wall_thickness_m >= bin.size_m.head<2>().minCoeff()) {
+      b.at("wall_thickness_m")
+          .fail("walls of " + detail::numberText(bin.wall_thickness_m) +
+                " m leave no inside: they must be thinner than half the bin's " +
+                detail::numberText(bin.size_m.x()) + " x " + detail::numberText(bin.size_m.y()) +
+                " m footprint");
+    }
     bin.floor_thickness_m = b.positive("floor_thickness_m");
+    if (bin.floor_thickness_m >= bin.size_m.z()) {
+      b.at("floor_thickness_m")
+          .fail("must be less than the bin's height " + detail::numberText(bin.size_m.z()) + " m");
+    }
     bin.color = b.at("color").color();
     bin.place_pose_id = b.string("place_pose");
     Rect2 rect = binRect(bin);
@@ -383,8 +416,7 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     CollectionStep step;
     step.part_class = o.at("class").partClass();
     if (!ordered.insert(step.part_class).second) o.at("class").fail("class listed twice");
-    step.n_attempts = o.at("n_attempts").integer();
-    if (step.n_attempts < 1) o.at("n_attempts").fail("expected at least 1");
+    step.n_attempts = o.at("n_attempts").integerIn(1, kMaxAttempts);
     for (const PartSpec& p : s.parts) step.n_objects += p.part_class == step.part_class ? 1 : 0;
     if (step.n_objects == 0) o.at("class").fail("no part of this class in the scenario");
     const BinSpec* bin = s.binFor(step.part_class);
@@ -409,10 +441,10 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     pol.enabled = op.at("enabled").boolean();
     pol.on_drive_to_bin = op.at("on_drive_to_bin").boolean();
     pol.on_drive_to_other_side = op.at("on_drive_to_other_side").boolean();
-    pol.ahead_min_m = op.positive("ahead_min_m");
-    pol.ahead_max_m = op.positive("ahead_max_m");
+    pol.ahead_min_m = op.at("ahead_min_m").positiveAtMost(kMaxObstacleDistance_m);
+    pol.ahead_max_m = op.at("ahead_max_m").positiveAtMost(kMaxObstacleDistance_m);
     if (pol.ahead_max_m < pol.ahead_min_m) op.at("ahead_max_m").fail("must be >= ahead_min_m");
-    pol.lateral_max_m = op.at("lateral_max_m").nonNegative();
+    pol.lateral_max_m = op.at("lateral_max_m").numberIn(0.0, kMaxObstacleDistance_m);
     pol.lifetime_s = op.at("lifetime_s").nonNegative();
     pol.probability = op.at("probability").nonNegative();
     if (pol.probability > 1.0) op.at("probability").fail("expected a value in [0, 1]");
@@ -424,13 +456,13 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
       if (kind == "box") {
         sh.allowOnly({"kind", "size_m"});
         spec.kind = ObstacleShapeSpec::Kind::kBox;
-        spec.size_m = sh.at("size_m").vec3();
-        if (spec.size_m.minCoeff() <= 0.0) sh.at("size_m").fail("expected positive sizes");
+        spec.size_m = sh.at("size_m").sizes3(kMaxObstacleSide_m);
       } else if (kind == "cylinder") {
         sh.allowOnly({"kind", "radius_m", "height_m"});
         spec.kind = ObstacleShapeSpec::Kind::kCylinder;
-        double r = sh.positive("radius_m");
-        spec.size_m = Eigen::Vector3d(2 * r, 2 * r, sh.positive("height_m"));
+        double r = sh.at("radius_m").positiveAtMost(0.5 * kMaxObstacleSide_m);
+        spec.size_m =
+            Eigen::Vector3d(2 * r, 2 * r, sh.at("height_m").positiveAtMost(kMaxObstacleSide_m));
       } else {
         sh.at("kind").fail("expected \"box\" or \"cylinder\"");
       }

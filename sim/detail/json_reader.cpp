@@ -4,22 +4,133 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace evb::sim::detail {
 
 namespace {
 std::string typeName(const nlohmann::json& v) { return v.type_name(); }
+
+// Builds the document like nlohmann::json::parse while tracking the JSON path of the value being
+// read, so that a syntax error or a number beyond a double's range (nlohmann's out_of_range.406
+// for 1e400) names where it is.
+class PathTrackingSax {
+ public:
+  using Json = nlohmann::json;
+  PathTrackingSax(Json& root, std::string file) : dom_(root, true), file_(std::move(file)) {}
+
+  bool null() { return value(dom_.null()); }
+  bool boolean(bool v) { return value(dom_.boolean(v)); }
+  bool number_integer(Json::number_integer_t v) { return value(dom_.number_integer(v)); }
+  bool number_unsigned(Json::number_unsigned_t v) { return value(dom_.number_unsigned(v)); }
+  bool number_float(Json::number_float_t v, const Json::string_t& s) {
+    return value(dom_.number_float(v, s));
+  }
+  bool string(Json::string_t& v) { return value(dom_.string(v)); }
+  bool binary(Json::binary_t& v) { return value(dom_.binary(v)); }
+  bool start_object(std::size_t n) {
+    stack_.push_back({false, 0, {}, false});
+    return dom_.start_object(n);
+  }
+  bool key(Json::string_t& k) {
+    stack_.back().key = k;
+    stack_.back().has_key = true;
+    return dom_.key(k);
+  }
+  bool end_object() {
+    stack_.pop_back();
+    return value(dom_.end_object());
+  }
+  bool start_array(std::size_t n) {
+    stack_.push_back({true, 0, {}, false});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    stack_.pop_back();
+    return value(dom_.end_array());
+  }
+  template <class Exception>
+  bool parse_error(std::size_t /*position*/, const std::string& token, const Exception& e) {
+    if constexpr (std::is_same_v<Exception, nlohmann::json::out_of_range>) {
+      throw ScenarioError(file_, path(),
+                          "number out of range: " + token + " (a double holds at most 1.8e308)");
+    } else {
+      throw ScenarioError(file_, path(), std::string("invalid JSON: ") + e.what());
+    }
+  }
+
+ private:
+  struct Level {
+    bool array;
+    std::size_t index;
+    std::string key;
+    bool has_key;
+  };
+  // A value (scalar or closed container) is complete: the enclosing array moves to its next index.
+  bool value(bool ok) {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
+    return ok;
+  }
+  std::string path() const {
+    std::string out;
+    for (const Level& l : stack_) {
+      if (l.array) {
+        out += "/" + std::to_string(l.index);
+      } else if (l.has_key) {
+        out += "/" + l.key;
+      }
+    }
+    return out;
+  }
+
+  nlohmann::detail::json_sax_dom_parser<Json> dom_;
+  std::string file_;
+  std::vector<Level> stack_;
+};
 }  // namespace
 
+std::string assetFileProblem(const std::filesystem::path& path, std::uintmax_t max_bytes) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::file_status st = fs::status(path, ec);  // follows symlinks
+  if (st.type() == fs::file_type::not_found) return "file not found: " + path.string();
+  if (ec) return "cannot read " + path.string() + ": " + ec.message();
+  if (st.type() != fs::file_type::regular) {
+    std::string kind =
+        st.type() == fs::file_type::directory ? "a directory" : "a device or special file";
+    return "not a regular file: " + path.string() + " is " + kind;
+  }
+  std::uintmax_t bytes = fs::file_size(path, ec);
+  if (ec) return "cannot read " + path.string() + ": " + ec.message();
+  if (bytes > max_bytes) {
+    return "file too large: " + path.string() + " has " + std::to_string(bytes) +
+           " bytes (at most " + std::to_string(max_bytes) + ")";
+  }
+  return "";
+}
+
+std::string numberText(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 nlohmann::json JsonNode::parseFile(const std::string& file) {
+  if (std::string problem = assetFileProblem(file); !problem.empty()) {
+    throw ScenarioError(file, "", problem);
+  }
   std::ifstream in(file);
   if (!in) throw ScenarioError(file, "", "cannot open the file");
+  nlohmann::json doc;
+  PathTrackingSax sax(doc, file);
   try {
-    return nlohmann::json::parse(in, nullptr, true, false);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ScenarioError(file, "", std::string("invalid JSON: ") + e.what());
+    nlohmann::json::sax_parse(in, &sax, nlohmann::json::input_format_t::json, true, false);
+  } catch (const std::ios_base::failure& e) {
+    throw ScenarioError(file, "", std::string("cannot read the file: ") + e.what());
   }
+  return doc;
 }
 
 void JsonNode::fail(const std::string& message) const {
@@ -83,19 +194,53 @@ double JsonNode::number() const {
 
 double JsonNode::positive() const {
   double v = number();
-  if (!(v > 0.0)) fail("expected a positive number, got " + std::to_string(v));
+  if (!(v > 0.0)) fail("expected a positive number, got " + numberText(v));
   return v;
 }
 
 double JsonNode::nonNegative() const {
   double v = number();
-  if (v < 0.0) fail("expected a non-negative number, got " + std::to_string(v));
+  if (v < 0.0) fail("expected a non-negative number, got " + numberText(v));
+  return v;
+}
+
+double JsonNode::numberIn(double lo, double hi) const {
+  double v = number();
+  if (v < lo || v > hi) {
+    fail("expected a number in [" + numberText(lo) + ", " + numberText(hi) + "], got " +
+         numberText(v));
+  }
+  return v;
+}
+
+double JsonNode::positiveAtMost(double max) const {
+  double v = number();
+  if (!(v > 0.0) || v > max) {
+    fail("expected a positive number of at most " + numberText(max) + ", got " + numberText(v));
+  }
   return v;
 }
 
 int JsonNode::integer() const {
+  return integerIn(std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+}
+
+int JsonNode::integerIn(int lo, int hi) const {
   if (!value_->is_number_integer()) fail("expected an integer, got " + typeName(*value_));
-  return value_->get<int>();
+  // Compare before narrowing: get<int>() would wrap 2^63 or 2^32 + 1 silently.
+  bool in_range = false;
+  if (value_->is_number_unsigned()) {  // nlohmann parses every non-negative integer as unsigned
+    std::uint64_t u = value_->get<std::uint64_t>();
+    in_range = hi >= 0 && u <= static_cast<std::uint64_t>(hi) && static_cast<std::int64_t>(u) >= lo;
+  } else {
+    std::int64_t v = value_->get<std::int64_t>();
+    in_range = v >= lo && v <= hi;
+  }
+  if (!in_range) {
+    fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+         value_->dump());
+  }
+  return static_cast<int>(value_->get<std::int64_t>());
 }
 
 bool JsonNode::boolean() const {
@@ -122,6 +267,28 @@ Eigen::Vector2d JsonNode::vec2() const {
 Eigen::Vector3d JsonNode::vec3() const {
   if (size() != 3) fail("expected an array of 3 numbers");
   return {at(std::size_t{0}).number(), at(std::size_t{1}).number(), at(std::size_t{2}).number()};
+}
+
+Eigen::Vector2d JsonNode::vec2In(double lo, double hi) const {
+  if (size() != 2) fail("expected an array of 2 numbers");
+  return {at(std::size_t{0}).numberIn(lo, hi), at(std::size_t{1}).numberIn(lo, hi)};
+}
+
+Eigen::Vector3d JsonNode::vec3In(double lo, double hi) const {
+  if (size() != 3) fail("expected an array of 3 numbers");
+  return {at(std::size_t{0}).numberIn(lo, hi), at(std::size_t{1}).numberIn(lo, hi),
+          at(std::size_t{2}).numberIn(lo, hi)};
+}
+
+Eigen::Vector2d JsonNode::sizes2(double max) const {
+  if (size() != 2) fail("expected an array of 2 sizes");
+  return {at(std::size_t{0}).positiveAtMost(max), at(std::size_t{1}).positiveAtMost(max)};
+}
+
+Eigen::Vector3d JsonNode::sizes3(double max) const {
+  if (size() != 3) fail("expected an array of 3 sizes");
+  return {at(std::size_t{0}).positiveAtMost(max), at(std::size_t{1}).positiveAtMost(max),
+          at(std::size_t{2}).positiveAtMost(max)};
 }
 
 Rgb JsonNode::color() const {

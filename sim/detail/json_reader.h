@@ -3,6 +3,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,13 +15,26 @@
 
 namespace evb::sim::detail {
 
+/// The largest asset file (scenario, catalogue, robot JSON, URDF, behaviour tree) the loaders open.
+inline constexpr std::uintmax_t kMaxAssetFileBytes = std::uintmax_t{16} << 20;  // 16 MiB
+
+/// Why `path` cannot be read as an asset file ("file not found: ...", "not a regular file: ...",
+/// "file too large: ..."), or "" if it names a regular file of at most `max_bytes`. Never throws.
+std::string assetFileProblem(const std::filesystem::path& path,
+                             std::uintmax_t max_bytes = kMaxAssetFileBytes);
+
+/// A number for messages: "0.5", "1e+308" (not std::to_string's fixed six decimals).
+std::string numberText(double v);
+
 /// A JSON value plus where it is; cheap to copy (holds a pointer into the document).
 class JsonNode {
  public:
   JsonNode(const nlohmann::json& value, std::string file, std::string path)
       : value_(&value), file_(std::move(file)), path_(std::move(path)) {}
 
-  /// Parses a whole file; throws ScenarioError for a missing file or a syntax error.
+  /// Parses a whole file; throws ScenarioError for a missing file, a directory or device, a file
+  /// larger than kMaxAssetFileBytes, a syntax error or a number beyond a double's range (the last
+  /// two name the JSON path the parser had reached, e.g. "/tray/floor_top_z_m").
   static nlohmann::json parseFile(const std::string& file);
 
   const nlohmann::json& value() const { return *value_; }
@@ -38,14 +53,23 @@ class JsonNode {
   void allowOnly(std::initializer_list<const char*> allowed) const;
   std::vector<std::string> keys() const;  // of an object, in document order (sorted by nlohmann)
 
-  double number() const;
+  double number() const;       // finite
   double positive() const;     // > 0
   double nonNegative() const;  // >= 0
-  int integer() const;
+  // Bounded reads (the loaders' sane maxima): fail with the bounds and the value read.
+  double numberIn(double lo, double hi) const;  // finite, in [lo, hi]
+  double positiveAtMost(double max) const;      // in (0, max]
+  int integer() const;                          // an integer that fits an int
+  int integerIn(int lo, int hi) const;          // an integer in [lo, hi]
   bool boolean() const;
   std::string string() const;
   Eigen::Vector2d vec2() const;
   Eigen::Vector3d vec3() const;
+  Eigen::Vector2d vec2In(double lo, double hi) const;  // each component in [lo, hi]
+  Eigen::Vector3d vec3In(double lo, double hi) const;
+  /// Sizes: each component in (0, max]; an error names the component ("/size_m/1").
+  Eigen::Vector2d sizes2(double max) const;
+  Eigen::Vector3d sizes3(double max) const;
   std::vector<double> numbers() const;
   Rgb color() const;
   /// {"x": m, "y": m, "yaw_deg": deg}

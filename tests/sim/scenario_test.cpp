@@ -4,8 +4,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "sim/scoring.h"
@@ -80,22 +83,43 @@ TEST(Scenario, MiniHasOnePartPerClassAndEveryPartScoresInTheTray) {
   }
 }
 
-// Loads case_a after editing its JSON; returns the error message ("" if it loaded).
-std::string loadEdited(const std::function<void(nlohmann::json&)>& edit) {
-  std::string src = scenarioPath("case_a", testing::sourceRoot());
-  nlohmann::json doc;
-  std::ifstream(src) >> doc;
-  edit(doc);
-  // One file per test process: ctest runs the discovered tests in parallel processes.
-  std::string path =
-      ::testing::TempDir() + "edited_scenario_" + std::to_string(::getpid()) + ".json";
-  std::ofstream(path) << doc.dump(1);
+// The edited copy of case_a; one file per test process: ctest runs the discovered tests in
+// parallel processes.
+std::string editedPath() {
+  return ::testing::TempDir() + "edited_scenario_" + std::to_string(::getpid()) + ".json";
+}
+
+// Loads the scenario text `text` from editedPath(); returns the error message ("" if it loaded).
+std::string loadText(const std::string& text) {
+  std::string path = editedPath();
+  std::ofstream(path) << text;
   try {
     loadScenario(path, testing::sourceRoot() + "/assets");
   } catch (const ScenarioError& e) {
     return e.what();
   }
   return "";
+}
+
+nlohmann::json caseA() {
+  nlohmann::json doc;
+  std::ifstream(scenarioPath("case_a", testing::sourceRoot())) >> doc;
+  return doc;
+}
+
+// Loads case_a after editing its JSON; returns the error message ("" if it loaded).
+std::string loadEdited(const std::function<void(nlohmann::json&)>& edit) {
+  nlohmann::json doc = caseA();
+  edit(doc);
+  return loadText(doc.dump(1));
+}
+
+// The message is ScenarioError's "<file>: <json path>: <message>" for the edited file.
+::testing::AssertionResult refusedAt(const std::string& message, const std::string& json_path) {
+  std::string prefix = editedPath() + ": " + json_path + ": ";
+  if (message.rfind(prefix, 0) == 0) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << "expected \"" << prefix << "...\", got \"" << message << "\"";
 }
 
 TEST(ScenarioValidation, UnknownKeyIsReportedWithItsPath) {
@@ -169,6 +193,158 @@ TEST(ScenarioValidation, UnreachableBinAndBlockedPosesAreRejected) {
 
 TEST(ScenarioValidation, ShippedFilesLoadUnchanged) {
   EXPECT_EQ(loadEdited([](nlohmann::json&) {}), "");
+  for (const char* name : {"mini", "case_a", "case_b"}) {
+    std::ifstream in(scenarioPath(name, testing::sourceRoot()));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(loadText(text), "") << name;
+  }
+}
+
+// --- hostile input: each is refused with "<file>: <json path>: <message>", none crashes
+
+TEST(ScenarioHostileInput, NumberBeyondDoubleRangeIsReportedWithItsPath) {
+  // nlohmann throws json::out_of_range (406) for 1e400 while parsing: no file, no path.
+  std::string text = caseA().dump();  // compact: "key":value
+  auto edited = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    std::size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return at == std::string::npos ? t : t.replace(at, from.size(), to);
+  };
+  std::string m1 = loadText(edited("\"floor_top_z_m\":0.55", "\"floor_top_z_m\":1e400"));
+  EXPECT_TRUE(refusedAt(m1, "/tray/floor_top_z_m"));
+  EXPECT_NE(m1.find("out of range: 1e400"), std::string::npos) << m1;
+  // In an array, the element's index.
+  std::string m2 = loadText(edited("\"min_m\":[-4.5,", "\"min_m\":[-1e400,"));
+  EXPECT_TRUE(refusedAt(m2, "/workspace/min_m/0"));
+  // A syntax error names where the parser was too.
+  std::string m3 = loadText(edited("\"floor_top_z_m\":0.55", "\"floor_top_z_m\":0.55.5"));
+  EXPECT_TRUE(refusedAt(m3, "/tray/floor_top_z_m"));
+  EXPECT_NE(m3.find("invalid JSON"), std::string::npos) << m3;
+}
+
+TEST(ScenarioHostileInput, DirectoryGivenAsRobotCatalogOrTreeIsRefused) {
+  // Robot and catalogue: std::ios_base::failure "basic_filebuf::underflow" escaped; the tree
+  // directory was accepted (the mission then failed on "malformed XML" without the scenario path).
+  for (auto [key, dir] : {std::pair{"robot", "robot"}, {"catalog", "parts"}, {"tree", "trees"}}) {
+    std::string m = loadEdited([&](nlohmann::json& d) { d[key] = dir; });
+    EXPECT_TRUE(refusedAt(m, std::string("/") + key));
+    EXPECT_NE(m.find("not a regular file"), std::string::npos) << m;
+    EXPECT_NE(m.find("is a directory"), std::string::npos) << m;
+  }
+}
+
+TEST(ScenarioHostileInput, TreeThatIsADeviceOrHugeIsRefused) {
+  // /dev/zero was accepted; the behaviour tree factory then read it until std::bad_alloc.
+  std::string m1 = loadEdited([](nlohmann::json& d) { d["tree"] = "/dev/zero"; });
+  EXPECT_TRUE(refusedAt(m1, "/tree"));
+  EXPECT_NE(m1.find("not a regular file: /dev/zero"), std::string::npos) << m1;
+  // A sparse file beyond the 16 MiB limit (no disk used).
+  std::string big = ::testing::TempDir() + "huge_tree_" + std::to_string(::getpid()) + ".xml";
+  std::ofstream(big) << "<root/>";
+  std::filesystem::resize_file(big, (std::uintmax_t{16} << 20) + 1);
+  std::string m2 = loadEdited([&](nlohmann::json& d) { d["tree"] = big; });
+  std::filesystem::remove(big);
+  EXPECT_TRUE(refusedAt(m2, "/tree"));
+  EXPECT_NE(m2.find("file too large"), std::string::npos) << m2;
+}
+
+TEST(ScenarioHostileInput, WorkspaceLargerThanTheRobotCanServeIsRefused) {
+  // A 1e4 m workspace loaded; building the occupancy map then ended in std::bad_alloc.
+  std::string m1 = loadEdited([](nlohmann::json& d) {
+    d["workspace"]["min_m"] = {-5000.0, -5000.0};
+    d["workspace"]["max_m"] = {5000.0, 5000.0};
+  });
+  EXPECT_TRUE(refusedAt(m1, "/workspace/min_m/0"));
+  EXPECT_NE(m1.find("[-50, 50]"), std::string::npos) << m1;
+  std::string m2 = loadEdited([](nlohmann::json& d) {
+    d["workspace"]["min_m"] = {-30.0, -3.5};
+    d["workspace"]["max_m"] = {30.0, 3.5};
+  });
+  EXPECT_TRUE(refusedAt(m2, "/workspace"));
+  EXPECT_NE(m2.find("at most 50 m a side"), std::string::npos) << m2;
+  // 50 m is still served.
+  EXPECT_EQ(loadEdited([](nlohmann::json& d) {
+              d["workspace"]["min_m"] = {-25.0, -25.0};
+              d["workspace"]["max_m"] = {25.0, 25.0};
+            }),
+            "");
+  // The tray and the table: at most 10 m a side.
+  std::string m3 = loadEdited([](nlohmann::json& d) { d["tray"]["outer_size_m"] = {1e4, 1.2}; });
+  EXPECT_TRUE(refusedAt(m3, "/tray/outer_size_m/0"));
+}
+
+TEST(ScenarioHostileInput, BinWallsThickerThanHalfTheBinAreRefused) {
+  // Accepted: a 0.7 x 0.5 m bin with 0.3 m walls has no inside.
+  std::string m = loadEdited([](nlohmann::json& d) { d["bins"][0]["wall_thickness_m"] = 0.3; });
+  EXPECT_TRUE(refusedAt(m, "/bins/0/wall_thickness_m"));
+  EXPECT_NE(m.find("thinner than half the bin"), std::string::npos) << m;
+  std::string m2 = loadEdited([](nlohmann::json& d) { d["bins"][1]["floor_thickness_m"] = 0.6; });
+  EXPECT_TRUE(refusedAt(m2, "/bins/1/floor_thickness_m"));
+}
+
+TEST(ScenarioHostileInput, NegativeTableSizeIsRefused) {
+  // Accepted: the footprint check took the larger of the table and the tray.
+  std::string m = loadEdited([](nlohmann::json& d) { d["tray"]["table_size_m"] = {-2.2, 1.2}; });
+  EXPECT_TRUE(refusedAt(m, "/tray/table_size_m/0"));
+  EXPECT_NE(m.find("expected a positive number"), std::string::npos) << m;
+}
+
+TEST(ScenarioHostileInput, HugeWallsAndBoxesAreRefused) {
+  // A 1e308 m wall loaded; the run then failed in OccupancyMapBuilder without file or path.
+  std::string m1 =
+      loadEdited([](nlohmann::json& d) { d["workspace"]["wall_thickness_m"] = 1e308; });
+  EXPECT_TRUE(refusedAt(m1, "/workspace/wall_thickness_m"));
+  EXPECT_NE(m1.find("at most 1, got 1e+308"), std::string::npos) << m1;
+  std::string m2 = loadEdited([](nlohmann::json& d) { d["workspace"]["wall_height_m"] = 1e308; });
+  EXPECT_TRUE(refusedAt(m2, "/workspace/wall_height_m"));
+  std::string m3 =
+      loadEdited([](nlohmann::json& d) { d["static_bodies"][0]["boxes"][0]["size_m"][2] = 1e308; });
+  EXPECT_TRUE(refusedAt(m3, "/static_bodies/0/boxes/0/size_m/2"));
+  std::string m4 = loadEdited([](nlohmann::json& d) { d["bins"][2]["size_m"][2] = 1e308; });
+  EXPECT_TRUE(refusedAt(m4, "/bins/2/size_m/2"));
+}
+
+TEST(ScenarioHostileInput, AttemptsAreBoundedTo1Through100) {
+  // 2^63 was narrowed by get<int>() to 0 ("expected at least 1"); 2^32 + 1 became 1 and loaded.
+  for (std::uint64_t n : {std::uint64_t{1} << 63, (std::uint64_t{1} << 32) + 1,
+                          std::uint64_t{2147483648u}, std::uint64_t{101}}) {
+    std::string m =
+        loadEdited([&](nlohmann::json& d) { d["collection_order"][1]["n_attempts"] = n; });
+    EXPECT_TRUE(refusedAt(m, "/collection_order/1/n_attempts"));
+    EXPECT_NE(m.find("expected an integer in [1, 100], got " + std::to_string(n)),
+              std::string::npos)
+        << m;
+  }
+  std::string m0 =
+      loadEdited([](nlohmann::json& d) { d["collection_order"][1]["n_attempts"] = -5; });
+  EXPECT_TRUE(refusedAt(m0, "/collection_order/1/n_attempts"));
+  EXPECT_EQ(loadEdited([](nlohmann::json& d) { d["collection_order"][1]["n_attempts"] = 100; }),
+            "");
+}
+
+TEST(ScenarioHostileInput, CatalogueBoxBeyondTwoMetresIsRefused) {
+  // Accepted: a 1e308 m part box gave an infinite mass and a NaN inertia.
+  nlohmann::json cat;
+  std::ifstream(testing::sourceRoot() + "/assets/parts/catalog.json") >> cat;
+  cat["classes"]["l_bracket"]["boxes"][1]["size_m"][0] = 1e308;
+  std::string cat_path = ::testing::TempDir() + "catalog_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(cat_path) << cat.dump(1);
+  std::string m = loadEdited([&](nlohmann::json& d) { d["catalog"] = cat_path; });
+  std::filesystem::remove(cat_path);
+  EXPECT_EQ(m.rfind(cat_path + ": /classes/l_bracket/boxes/1/size_m/0: ", 0), 0u) << m;
+}
+
+TEST(ScenarioHostileInput, RobotWhoseUrdfIsADirectoryIsRefused) {
+  // urdfdom was handed a directory; the error named neither the robot JSON nor /urdf.
+  nlohmann::json robot;
+  std::ifstream(testing::sourceRoot() + "/assets/robot/kmr_iiwa.json") >> robot;
+  robot["urdf"] = testing::sourceRoot() + "/assets/robot";
+  std::string robot_path = ::testing::TempDir() + "robot_" + std::to_string(::getpid()) + ".json";
+  std::ofstream(robot_path) << robot.dump(1);
+  std::string m = loadEdited([&](nlohmann::json& d) { d["robot"] = robot_path; });
+  std::filesystem::remove(robot_path);
+  EXPECT_EQ(m.rfind(robot_path + ": /urdf: not a regular file", 0), 0u) << m;
 }
 
 }  // namespace
