@@ -102,6 +102,14 @@ T Any::castNumber() const {
       if constexpr (std::is_floating_point_v<T>) {
         return static_cast<T>(v);
       } else {
+        // Casting a double outside T's range (or infinity, NaN) is undefined: check first.
+        // T's range is [lo, hi) with hi = max + 1 = 2^digits, exact as a double.
+        constexpr double hi = static_cast<double>(std::numeric_limits<T>::max() / 2 + 1) * 2.0;
+        constexpr double lo = std::is_signed_v<T> ? -hi : 0.0;
+        if (!(v >= lo && v < hi)) {
+          throwBadCast(std::is_signed_v<T> ? "an integer (out of range or not finite)"
+                                           : "an unsigned integer (out of range or not finite)");
+        }
         const T t = static_cast<T>(v);
         if (static_cast<double>(t) != v) throwBadCast("an integer (the value has a fraction)");
         return t;

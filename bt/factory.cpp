@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include "bt/detail/factory_impl.h"
 #include "bt/error.h"
@@ -20,12 +19,41 @@ using factory_impl::DefinitionMap;
 using factory_impl::LoadedText;
 using factory_impl::TreeDefinition;
 
-std::string readFile(const std::string& path) {
+// Why `path` can not be read as a tree file ("" if it can), filling `text` when it can. Only
+// regular files of at most Factory::kMaxFileBytes: a device (/dev/zero), a FIFO or a directory
+// would make the read endless, block or fail strangely, and a huge file use all the memory.
+std::string readTreeFile(const std::string& path, std::string& text) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) return "can not open the file";
+  if (!std::filesystem::is_regular_file(status)) {
+    return std::filesystem::is_directory(status) ? "not a regular file (a directory)"
+                                                 : "not a regular file (a device, FIFO or socket)";
+  }
+  const std::string too_big = "the file is larger than " +
+                              std::to_string(Factory::kMaxFileBytes >> 20) +
+                              " MiB, the limit of a tree file";
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > Factory::kMaxFileBytes) return too_big;
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw BtError(std::vector<Diagnostic>{{path, 0, "", "can not open the file"}});
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  if (!in) return "can not open the file";
+  // Read at most one byte more than the limit, in case the file grew since it was measured.
+  text.clear();
+  char buffer[65536];
+  while (in) {
+    in.read(buffer, sizeof(buffer));
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > Factory::kMaxFileBytes) return too_big;
+  }
+  if (in.bad()) return "can not read the file";
+  return "";
+}
+
+std::string readFile(const std::string& path) {
+  std::string text;
+  const std::string problem = readTreeFile(path, text);
+  if (!problem.empty()) throw BtError(std::vector<Diagnostic>{{path, 0, "", problem}});
+  return text;
 }
 
 }  // namespace
@@ -101,11 +129,10 @@ void Factory::Impl::load(const std::string& text, const std::string& file, Loade
       std::filesystem::path included(path);
       if (included.is_relative()) included = std::filesystem::path(file).parent_path() / included;
       std::string included_text;
-      try {
-        included_text = readFile(included.string());
-      } catch (const BtError&) {
-        diagnostics.push_back({file, el->GetLineNum(), "",
-                               "can not open the included file '" + included.string() + "'"});
+      const std::string problem = readTreeFile(included.string(), included_text);
+      if (!problem.empty()) {
+        diagnostics.push_back(
+            {file, el->GetLineNum(), "", "<include> of '" + included.string() + "': " + problem});
         continue;
       }
       LoadedText sub;

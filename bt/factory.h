@@ -85,6 +85,11 @@ class Factory {
   /// Every registered node type, sorted by ID.
   std::vector<const NodeManifest*> manifests() const;
 
+  /// Tree files (and the files they <include>) must be regular files of at most this size;
+  /// anything else (a device such as /dev/zero, a FIFO, a directory, a huge file) is an error
+  /// naming the file, instead of an endless or unbounded read.
+  static constexpr std::size_t kMaxFileBytes = std::size_t{16} << 20;  // 16 MiB
+
   /// Registers every <BehaviorTree> of a file/text; returns its main_tree_to_execute (or "").
   std::string registerBehaviorTreeFromFile(const std::string& path);
   std::string registerBehaviorTreeFromText(const std::string& xml,

@@ -183,7 +183,9 @@ NodeStatus Tree::tickExactlyOnce() {
   return status;
 }
 
-NodeStatus Tree::tickOnce() {
+NodeStatus Tree::tickOnce() { return tickOnceUntil(0); }
+
+NodeStatus Tree::tickOnceUntil(std::uint64_t stop_at_tick_count) {
   TreeNode* root = rootNode();
   if (root == nullptr) throw BtError("the tree is empty");
   NodeStatus status = root->executeTick();
@@ -191,6 +193,7 @@ NodeStatus Tree::tickOnce() {
   // asked for another tick at once.
   for (int again = 0;
        status == NodeStatus::kRunning && context_->wake_up && again < kMaxWakeUpTicks; ++again) {
+    if (stop_at_tick_count != 0 && context_->tick_count >= stop_at_tick_count) break;
     context_->wake_up = false;
     status = root->executeTick();
   }
@@ -206,12 +209,19 @@ void Tree::haltTree() {
   context_->wake_up = false;
 }
 
-Tree::RunResult Tree::runToCompletion(long max_root_ticks) {
+Tree::RunResult Tree::runToCompletion(long max_root_ticks, std::uint64_t max_node_ticks) {
   RunResult result;
+  const std::uint64_t start = context_->tick_count;
+  const std::uint64_t stop_at = max_node_ticks == 0 ? 0 : start + max_node_ticks;
   while (result.root_ticks < max_root_ticks) {
-    result.status = tickOnce();
+    result.status = tickOnceUntil(stop_at);
     ++result.root_ticks;
+    result.node_ticks = context_->tick_count - start;
     if (result.status != NodeStatus::kRunning) break;
+    if (stop_at != 0 && context_->tick_count >= stop_at) {
+      result.node_tick_limit_reached = true;
+      break;
+    }
     const std::int64_t deadline = nextDeadlineNs();
     if (deadline > context_->now_ns) context_->now_ns = deadline;
   }

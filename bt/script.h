@@ -25,6 +25,12 @@ using EnumTable =
 /// script does not allocate.
 class Script {
  public:
+  /// Deepest nesting a script may have: each parenthesis, unary operator (- ! ~), branch of ?:
+  /// and assignment opens one level. Deeper scripts are a parse error (naming the column), so
+  /// hostile input can not overflow the stack of the parser or of the evaluator. A long chain
+  /// of binary operators (1 + 1 + ... + 1) is not nesting and has no limit.
+  static constexpr int kMaxNestingDepth = 256;
+
   Script() = default;
   /// Throws BtError naming the column and what was expected.
   static Script parse(std::string_view code);

@@ -103,7 +103,20 @@ void storeInto(Any& dst, const Any& value, const std::string& key) {
   if (dst.isNumber() && value.isNumber()) {
     switch (dst.kind()) {
       case Any::Kind::kInt: {
+        // As BehaviorTree.CPP's Any::copyInto, an integer entry stays an integer, and a value
+        // that is not one is refused: never store a truncated or wrapped number (infinity cast
+        // to an integer is undefined and gave -9223372036854775808).
         const double v = value.numberOrThrow();
+        if (!std::isfinite(v)) {
+          runtimeError("can not assign " + value.toString() + " to the integer entry '" + key +
+                       "': the value is not a finite number (a division by zero?)");
+        }
+        // [-2^63, 2^63): the doubles that are int64_t values.
+        constexpr double kLimit = 9223372036854775808.0;
+        if (v < -kLimit || v >= kLimit) {
+          runtimeError("can not assign " + value.toString() + " to the integer entry '" + key +
+                       "': it is out of the range of a 64-bit integer");
+        }
         if (std::floor(v) != v) {
           runtimeError("can not assign " + value.toString() + " to the integer entry '" + key +
                        "' without losing its fraction");
@@ -156,9 +169,9 @@ Any Unary::eval(Env& env) const {
   }
 }
 
-Any Binary::eval(Env& env) const {
-  const Any l = lhs->eval(env);
-  const Any r = rhs->eval(env);
+namespace {
+
+Any applyBinary(Op op, const Any& l, const Any& r) {
   if (l.empty()) runtimeError(std::string("left operand of '") + opText(op) + "' is empty");
   if (r.empty()) runtimeError(std::string("right operand of '") + opText(op) + "' is empty");
   if (l.isNumber() && r.isNumber()) {
@@ -201,6 +214,17 @@ Any Binary::eval(Env& env) const {
   }
   runtimeError(std::string("operator '") + opText(op) + "' is not permitted between " +
                l.typeName() + " and " + r.typeName());
+}
+
+}  // namespace
+
+Any Binary::eval(Env& env) const {
+  Any value = operands[0]->eval(env);
+  for (std::size_t i = 0; i < ops.size(); ++i) {
+    const Any r = operands[i + 1]->eval(env);
+    value = applyBinary(ops[i], value, r);
+  }
+  return value;
 }
 
 Any Comparison::eval(Env& env) const {

@@ -73,10 +73,37 @@ class Parser {
 
  private:
   [[noreturn]] void fail(const Token& token, const std::string& what) const {
+    // Long scripts (hostile ones can be megabytes) are quoted by their beginning only.
+    constexpr std::size_t kQuoted = 60;
+    const std::string code = code_.size() <= kQuoted + 3
+                                 ? std::string(code_)
+                                 : std::string(code_.substr(0, kQuoted)) + "...";
     std::string found = token.type == Tok::kEnd ? "the end" : "'" + token.text + "'";
-    throw BtError("script '" + std::string(code_) + "': column " +
-                  std::to_string(token.column + 1) + ": " + what + " (found " + found + ")");
+    if (found.size() > kQuoted) found = found.substr(0, kQuoted) + "...'";
+    throw BtError("script '" + code + "': column " + std::to_string(token.column + 1) + ": " +
+                  what + " (found " + found + ")");
   }
+
+  // One more level of nesting (a parenthesis, a unary operator, a branch of ?: or an
+  // assignment) for the scope of the guard: the recursion of the parser, and the depth of the
+  // syntax tree that the evaluator recurses over, stay bounded by Script::kMaxNestingDepth.
+  class Nesting {
+   public:
+    explicit Nesting(Parser& parser) : parser_(parser) {
+      if (++parser_.depth_ > Script::kMaxNestingDepth) {
+        parser_.fail(parser_.peek(), "the script nests more than " +
+                                         std::to_string(Script::kMaxNestingDepth) +
+                                         " levels (parentheses, unary operators, ?: and "
+                                         "assignments each open one)");
+      }
+    }
+    ~Nesting() { --parser_.depth_; }
+    Nesting(const Nesting&) = delete;
+    Nesting& operator=(const Nesting&) = delete;
+
+   private:
+    Parser& parser_;
+  };
 
   void tokenize() {
     std::size_t i = 0;
@@ -217,6 +244,7 @@ class Parser {
         a->key = peek().text;
         if (a->key == "true" || a->key == "false") fail(peek(), "can not assign to a literal");
         pos_ += 2;
+        const Nesting nesting(*this);
         a->rhs = parseStatement();
         return a;
       }
@@ -236,6 +264,7 @@ class Parser {
     ++pos_;
     auto t = std::make_shared<Ternary>();
     t->cond = cond;
+    const Nesting nesting(*this);
     t->then_expr = parseTernary();
     if (peek().type != Tok::kColon) fail(peek(), "expected ':' of the ?: operator");
     ++pos_;
@@ -298,18 +327,24 @@ class Parser {
       }
       return c;
     }
-    ExprPtr lhs = parseBinary(level + 1);
+    ExprPtr first = parseBinary(level + 1);
+    if (currentBinOp(level) == nullptr) return first;
+    // A chain of one precedence level is one node, evaluated left to right in a loop: a long
+    // chain (1 + 1 + ... + 1) makes neither the evaluator nor the destructor recurse per term.
+    auto chain = std::make_shared<Binary>();
+    chain->operands.push_back(first);
     while (const BinOp* b = currentBinOp(level)) {
       ++pos_;
-      ExprPtr rhs = parseBinary(level + 1);
-      lhs = std::make_shared<Binary>(b->op, lhs, rhs);
+      chain->ops.push_back(b->op);
+      chain->operands.push_back(parseBinary(level + 1));
     }
-    return lhs;
+    return chain;
   }
 
   ExprPtr parseUnary() {
     if (isOp("-") || isOp("!") || isOp("~")) {
       const Op op = peek().text == "-" ? Op::kNeg : peek().text == "!" ? Op::kNot : Op::kComplement;
+      const Nesting nesting(*this);
       ++pos_;
       ExprPtr operand = parseUnary();
       // Fold "-5" into a literal, keeping integers integers.
@@ -341,6 +376,7 @@ class Parser {
         if (t.text == "false") return std::make_shared<Literal>(Any(false));
         return std::make_shared<Name>(t.text);
       case Tok::kLParen: {
+        const Nesting nesting(*this);
         ++pos_;
         ExprPtr e = parseTernary();
         if (peek().type != Tok::kRParen) fail(peek(), "expected ')'");
@@ -355,6 +391,7 @@ class Parser {
   std::string_view code_;
   std::vector<Token> tokens_;
   std::size_t pos_ = 0;
+  int depth_ = 0;  // levels of nesting open at pos_ (see Nesting)
 };
 
 }  // namespace

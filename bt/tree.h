@@ -49,11 +49,18 @@ class Tree {
   struct RunResult {
     NodeStatus status = NodeStatus::kIdle;
     long root_ticks = 0;
+    std::uint64_t node_ticks = 0;          // node ticks (every executeTick) during the run
+    bool node_tick_limit_reached = false;  // stopped by max_node_ticks while still RUNNING
   };
-  /// Calls tickOnce() until the root stops RUNNING or max_root_ticks were done; between ticks
-  /// the clock jumps to the next pending Delay/Timeout/Sleep deadline (headless runs of trees
-  /// made of built-in nodes).
-  RunResult runToCompletion(long max_root_ticks);
+  /// Calls tickOnce() until the root stops RUNNING, max_root_ticks were done or, if
+  /// max_node_ticks > 0, that many node ticks were done (checked after every tick of the root,
+  /// also between tickOnce()'s wake-up re-ticks: an endless loop of instant children, such as
+  /// Repeat num_cycles=-1 over AlwaysSuccess, does kMaxWakeUpTicks root ticks per tickOnce()).
+  /// Between ticks the clock jumps to the next pending Delay/Timeout/Sleep deadline (headless
+  /// runs of trees made of built-in nodes).
+  RunResult runToCompletion(long max_root_ticks, std::uint64_t max_node_ticks = 0);
+  /// The node-tick limit of `evbsort tree run` (its --max-node-ticks).
+  static constexpr std::uint64_t kDefaultMaxNodeTicks = 10000000;
   /// BehaviorTree.CPP's tickWhileRunning on the simulated clock: runToCompletion's status.
   NodeStatus tickWhileRunning(long max_root_ticks = 1000000) {
     return runToCompletion(max_root_ticks).status;
@@ -87,6 +94,10 @@ class Tree {
   void setEnums(std::shared_ptr<const EnumTable> enums);
 
  private:
+  // tickOnce(), also ending the wake-up re-ticks once the tree's tick_count reaches
+  // stop_at_tick_count (0: never).
+  NodeStatus tickOnceUntil(std::uint64_t stop_at_tick_count);
+
   std::unique_ptr<TreeContext> context_;
   std::vector<std::unique_ptr<TreeNode>> nodes_;
   std::vector<SubtreeInstance> subtrees_;

@@ -72,10 +72,11 @@ struct Unary : Script::Expr {
   Any eval(Env& env) const override;
 };
 
+// A left-associative chain of binary operators of one precedence level: ((a op0 b) op1 c) ...,
+// flat so that a long chain is evaluated (and destroyed) without recursing per operand.
 struct Binary : Script::Expr {
-  Op op;
-  ExprPtr lhs, rhs;
-  Binary(Op o, ExprPtr l, ExprPtr r) : op(o), lhs(std::move(l)), rhs(std::move(r)) {}
+  std::vector<Op> ops;            // ops[i] combines the value so far with operands[i + 1]
+  std::vector<ExprPtr> operands;  // ops.size() + 1 of them
   Any eval(Env& env) const override;
 };
 

@@ -1,5 +1,6 @@
 // `evbsort tree ...`: validate, print, model, benchmark and run BehaviorTree.CPP v4 trees.
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -56,6 +57,7 @@ void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
     std::string file;
     long ticks = 100000;
     long max_ticks = 100000;
+    std::uint64_t max_node_ticks = bt::Tree::kDefaultMaxNodeTicks;
     bool json = false;
     bool no_builtin = false;
     bool status = false;
@@ -150,13 +152,18 @@ void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
   run->add_option("file", o->file, "BehaviorTree.CPP v4 XML file")->required();
   run->add_option("--max-ticks", o->max_ticks, "Give up after this many root ticks")
       ->capture_default_str();
+  run->add_option("--max-node-ticks", o->max_node_ticks,
+                  "Give up after this many node ticks (an endless loop of instant children, "
+                  "such as Repeat num_cycles=-1 over AlwaysSuccess, can tick nodes forever "
+                  "within few root ticks); 0: no limit")
+      ->capture_default_str();
   run->add_flag("--json", o->json, "One JSON line");
   run->callback([&action, o] {
     action = [o]() -> int {
       auto factory = makeFactory();
       try {
         bt::Tree t = factory->createTreeFromFile(o->file);
-        const bt::Tree::RunResult result = t.runToCompletion(o->max_ticks);
+        const bt::Tree::RunResult result = t.runToCompletion(o->max_ticks, o->max_node_ticks);
         const bt::NodeStatus status = result.status;
         const long ticks = result.root_ticks;
         nlohmann::json blackboard = nlohmann::json::object();
@@ -166,17 +173,24 @@ void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
           if (entry != nullptr && !entry->value.empty()) blackboard[key] = toJson(entry->value);
         }
         if (o->json) {
-          std::cout << nlohmann::json({{"status", std::string(bt::toString(status))},
-                                       {"root_ticks", ticks},
-                                       {"blackboard", blackboard}})
-                           .dump()
-                    << '\n';
+          nlohmann::json out = {{"status", std::string(bt::toString(status))},
+                                {"root_ticks", ticks},
+                                {"node_ticks", result.node_ticks},
+                                {"blackboard", blackboard}};
+          if (result.node_tick_limit_reached) out["stopped_by"] = "max-node-ticks";
+          std::cout << out.dump() << '\n';
         } else {
           std::cout << "status: " << bt::toString(status) << "\nroot_ticks: " << ticks
                     << "\ntree_time_s: " << t.timeS() << "\nblackboard:\n";
           for (const auto& [key, value] : blackboard.items()) {
             std::cout << "  " << key << " = " << value.dump() << '\n';
           }
+        }
+        if (result.node_tick_limit_reached) {
+          std::cerr << o->file << ": error: stopped after " << result.node_ticks
+                    << " node ticks (the --max-node-ticks limit) in " << ticks
+                    << " root ticks, the tree still RUNNING: an endless loop of instant "
+                       "children (Repeat num_cycles=\"-1\" over a synchronous node?)\n";
         }
         return bt::isCompleted(status) ? 0 : 1;
       } catch (const bt::BtError& error) {

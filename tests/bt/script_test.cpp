@@ -3,7 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
 #include "bt/error.h"
+#include "tests/bt/child_process.h"
 
 namespace evb::bt {
 namespace {
@@ -85,6 +90,134 @@ TEST_F(ScriptTest, ParseErrorsNameTheColumn) {
       EXPECT_NE(std::string(e.what()).find("column"), std::string::npos) << e.what();
     }
   }
+}
+
+std::string repeated(const std::string& piece, int times) {
+  std::string out;
+  for (int i = 0; i < times; ++i) out += piece;
+  return out;
+}
+
+// The parse error of `code` (empty if it parses).
+std::string parseError(const std::string& code) {
+  try {
+    Script::parse(code);
+  } catch (const BtError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Hostile-input probe row 7: 5,000 nested '(' or 20,000 unary '-' overflowed the stack of the
+// recursive-descent parser (SIGSEGV). They must be a parse error naming the limit and the column.
+TEST_F(ScriptTest, DeepNestingIsAParseErrorNamingTheLimit) {
+  const std::vector<std::string> hostile = {
+      "x := " + repeated("(", 5000) + "1" + repeated(")", 5000),
+      "x := " + repeated("-", 20000) + "1",
+      "x := " + repeated("- ", 20000) + "x",
+      repeated("!", 20000) + "true",
+      repeated("~", 20000) + "1",
+      repeated("true ? ", 5000) + "1" + repeated(" : 2", 5000),
+      repeated("a := ", 5000) + "1",
+      repeated("(1 + ", 5000) + "1" + repeated(")", 5000),
+  };
+  bool all_safe = true;
+  for (const std::string& code : hostile) {
+    const testing::ChildOutcome outcome = testing::runInChild([&code] {
+      const std::string error = parseError(code);
+      return error.find("256") != std::string::npos && error.find("column") != std::string::npos;
+    });
+    EXPECT_TRUE(outcome.exited && outcome.code == 0)
+        << outcome.describe() << " for a script of " << code.size() << " characters starting "
+        << code.substr(0, 12);
+    all_safe = all_safe && outcome.exited;
+  }
+  ASSERT_TRUE(all_safe);
+  // In this process now that it is known not to crash: the message is short and precise.
+  const std::string error = parseError("x := " + repeated("(", 5000) + "1" + repeated(")", 5000));
+  // "x := " opens the first level, the 256th '(' (column 261) the 257th.
+  EXPECT_NE(error.find("column 261"), std::string::npos) << error;
+  EXPECT_NE(error.find("more than 256 levels"), std::string::npos) << error;
+  EXPECT_LT(error.size(), 400u) << error;  // the 10,000-character script is not echoed whole
+}
+
+TEST_F(ScriptTest, NestingUpToTheLimitStillWorks) {
+  EXPECT_EQ(Script::kMaxNestingDepth, 256);
+  // 255 parentheses inside an assignment: 256 levels.
+  EXPECT_DOUBLE_EQ(run("x := " + repeated("(1 + ", 255) + "1" + repeated(")", 255)).cast<double>(),
+                   256.0);
+  EXPECT_DOUBLE_EQ(run(repeated("-", 256) + "3").cast<double>(), 3.0);
+  EXPECT_FALSE(parseError(repeated("(", 257) + "1" + repeated(")", 257)).empty());
+  // The deepest tree a script may have (every precedence level around each unary '-' and
+  // parenthesis: 2 levels each) still evaluates and is destroyed without trouble.
+  const std::string level = "1 || 1 && 1 == 1 .. 1 | 1 & 1 + 1 * -(";
+  const std::string deepest = repeated(level, 128) + "1" + repeated(")", 128);
+  const testing::ChildOutcome outcome = testing::runInChild(
+      [&deepest, this] { return Script::parse(deepest).evaluate(*bb).cast<bool>(); });
+  EXPECT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe();
+}
+
+// A long chain of one operator is not nesting: it is parsed and evaluated without recursing
+// once per operand (200,000 terms used to overflow the stack when evaluated).
+TEST_F(ScriptTest, LongOperatorChainsDoNotRecurse) {
+  const std::string sum = "x := 1" + repeated(" + 1", 199999);
+  const std::string concat = "s := 'a'" + repeated(" .. 'a'", 99999);
+  const testing::ChildOutcome outcome = testing::runInChild([&sum, &concat] {
+    Blackboard::Ptr board = Blackboard::create();
+    return Script::parse(sum).evaluate(*board).cast<double>() == 200000.0 &&
+           Script::parse(concat).evaluate(*board).cast<std::string>().size() == 100000u;
+  });
+  ASSERT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe();
+  EXPECT_DOUBLE_EQ(run("10 - 2 - 3 * 2 / 4 + 1").cast<double>(), 7.5);  // still left-associative
+  EXPECT_EQ(run("1 .. 2 .. 'x'").cast<std::string>(), "12x");
+}
+
+// Hostile-input probe row 9: `a:=1; a:=a/0.0` stored -9223372036854775808 (infinity cast to an
+// integer). A non-finite or out-of-range number never becomes an integer: it is an error.
+TEST_F(ScriptTest, NonFiniteOrOutOfRangeNumbersNeverBecomeIntegers) {
+  for (const char* code :
+       {"a := 1; a := a / 0.0", "a := 1; a = -1 / 0", "a := 1; a /= 0", "a := 1; a = 0.0 / 0.0",
+        "a := 1; a := 1e300", "a := 1; a *= 1e19", "a := 1; a = -9223372036854777856.0",
+        "a := 1; a = 9223372036854775808.0"}) {
+    bb = Blackboard::create();
+    try {
+      run(code);
+      FAIL() << "expected an error for: " << code
+             << ", a = " << bb->getEntry("a")->value.toString();
+    } catch (const BtError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("integer entry 'a'"), std::string::npos) << code << ": " << message;
+    }
+    EXPECT_EQ(bb->getEntry("a")->value.kind(), Any::Kind::kInt) << code;
+    EXPECT_EQ(bb->get<std::int64_t>("a"), 1) << code;  // the entry kept its value
+  }
+  try {
+    run("a := 1; a := a / 0.0");
+  } catch (const BtError& e) {
+    EXPECT_NE(std::string(e.what()).find("inf"), std::string::npos) << e.what();
+  }
+  // The extremes that are integers still are.
+  bb = Blackboard::create();
+  run("a := 1; a = -9223372036854775808.0");
+  EXPECT_EQ(bb->get<std::int64_t>("a"), std::numeric_limits<std::int64_t>::min());
+  EXPECT_THROW(run("a = 2 * 4611686018427387903"), BtError);  // 2^63 - 2 rounds to 2^63: too big
+  EXPECT_EQ(bb->get<std::int64_t>("a"), std::numeric_limits<std::int64_t>::min());
+  // A double entry takes infinity as it is.
+  run("d := 1.5; d = d / 0");
+  EXPECT_TRUE(std::isinf(*bb->get<double>("d")));
+  // Conversions of values to integer types check the range the same way (no undefined casts).
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const double v : {inf, -inf, std::nan(""), 1e19, -1e19, 9223372036854775808.0}) {
+    EXPECT_THROW(Any(v).cast<std::int64_t>(), BtError) << v;
+  }
+  EXPECT_THROW(Any(18446744073709551616.0).cast<std::uint64_t>(), BtError);
+  EXPECT_THROW(Any(-1.0).cast<unsigned>(), BtError);
+  EXPECT_THROW(Any(3e9).cast<int>(), BtError);
+  EXPECT_THROW(Any(128.0).cast<std::int8_t>(), BtError);
+  EXPECT_EQ(Any(-128.0).cast<std::int8_t>(), -128);
+  EXPECT_EQ(Any(4294967295.0).cast<std::uint32_t>(), 4294967295u);
+  EXPECT_THROW(run("~(1 / 0)"), BtError);
+  EXPECT_THROW(run("(1 / 0) & 1"), BtError);
 }
 
 TEST_F(ScriptTest, SeveralStatementsReturnTheLastValue) {

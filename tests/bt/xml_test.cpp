@@ -3,8 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
+#include "tests/bt/child_process.h"
 #include "tests/bt/test_nodes.h"
 
 namespace evb::bt {
@@ -292,6 +294,71 @@ TEST_F(XmlTest, IncludeLoadsTreesRelativeToTheFile) {
   const auto errors = factory->validateFile(dir + "/evb_bt_bad.xml");
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].message.find("missing.xml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+// Hostile-input probe row 7 through the loader: the parse error of a too deeply nested script
+// names the limit, the column in the script and the XML line (it was a SIGSEGV).
+TEST_F(XmlTest, DeeplyNestedScriptIsReportedWithItsLine) {
+  const std::string parens(5000, '(');
+  const std::string closing(5000, ')');
+  for (const std::string& node :
+       {"<Script code=\"x := " + parens + "1" + closing + "\"/>",
+        "<AlwaysSuccess _skipIf=\"" + std::string(20000, '-') + "1\"/>"}) {
+    const std::string xml = v4(node);
+    const testing::ChildOutcome outcome = testing::runInChild([this, &xml] {
+      const auto errors = factory->validateText(xml, "t.xml");
+      return errors.size() == 1 && errors[0].line == 3 &&
+             errors[0].message.find("256") != std::string::npos;
+    });
+    ASSERT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe();
+  }
+  expectError(v4("<Script code=\"x := " + parens + "1" + closing + "\"/>"), 3,
+              "column 261: the script nests more than 256 levels");
+}
+
+// Hostile-input probe row 8: <include path="/dev/zero"/> read forever (and filled the memory).
+// Tree files and included files must be regular files of at most 16 MiB.
+TEST_F(XmlTest, IncludeOfADeviceDirectoryOrHugeFileIsRefused) {
+  const std::string dir = ::testing::TempDir();
+  const std::string huge = dir + "/evb_bt_huge.xml";
+  {
+    std::ofstream out(huge);
+    out << R"(<root BTCPP_format="4"><BehaviorTree ID="Huge"><AlwaysSuccess/></BehaviorTree></root>)";
+  }
+  std::filesystem::resize_file(huge, (std::uintmax_t{16} << 20) + 1);  // sparse: cheap
+  EXPECT_EQ(Factory::kMaxFileBytes, std::size_t{16} << 20);
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"/dev/zero", "not a regular file"},
+      {dir, "not a regular file"},
+      {huge, "larger than 16 MiB"},
+  };
+  for (const auto& [path, reason] : cases) {
+    const std::string xml =
+        "<root BTCPP_format=\"4\">\n<include path=\"" + path +
+        "\"/>\n<BehaviorTree ID=\"Main\"><AlwaysSuccess/></BehaviorTree></root>";
+    const testing::ChildOutcome outcome = testing::runInChild(
+        [this, &xml] { return !factory->validateText(xml, "t.xml").empty(); }, 10);
+    ASSERT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe() << " for " << path;
+    const auto errors = factory->validateText(xml, "t.xml");
+    ASSERT_EQ(errors.size(), 1u) << path;
+    EXPECT_EQ(errors[0].file, "t.xml");
+    EXPECT_EQ(errors[0].line, 2);
+    EXPECT_NE(errors[0].message.find("'" + path + "'"), std::string::npos) << errors[0].toString();
+    EXPECT_NE(errors[0].message.find(reason), std::string::npos) << errors[0].toString();
+    // Loading such a file directly is refused the same way.
+    const auto direct = factory->validateFile(path);
+    ASSERT_EQ(direct.size(), 1u) << path;
+    EXPECT_EQ(direct[0].file, path);
+    EXPECT_NE(direct[0].message.find(reason), std::string::npos) << direct[0].toString();
+    EXPECT_THROW(factory->createTreeFromFile(path), BtError);
+  }
+  std::filesystem::remove(huge);
 }
 
 }  // namespace
