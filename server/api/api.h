@@ -39,8 +39,14 @@ struct ApiError : std::runtime_error {
 nlohmann::json errorJson(const std::string& code, const std::string& message,
                          const std::string& where);
 
+/// Serialises an answer. Text that came from outside (a path, an id, a body's bytes quoted in a
+/// message) may be invalid UTF-8, on which nlohmann's plain dump() throws: here each invalid byte
+/// becomes U+FFFD instead. Use it for every JSON the server sends.
+std::string dumpJson(const nlohmann::json& value);
+
 /// Parses a request body that must be one JSON object whose keys are all in `allowed`
-/// (an empty body counts as `{}` when `empty_is_object`). Throws ApiError 400.
+/// (an empty body counts as `{}` when `empty_is_object`). Throws ApiError 400, or 422
+/// `invalid_value` (where: its JSON path) for a number beyond a double's range.
 nlohmann::json parseBodyObject(const std::string& body, const std::vector<std::string>& allowed,
                                bool empty_is_object = false);
 
@@ -102,14 +108,35 @@ struct SceneView {
   std::string map_png;
 };
 
-/// What the API handlers share: the runs, where assets/ and web/ are, the robot's static figures
-/// and a flag that ends open event streams when the server stops.
+/// Counts open event streams against two caps: per client address and in all. A stream holds one
+/// server thread for as long as it is open, so without the caps a few clients could hold them all.
+class StreamSlots {
+ public:
+  StreamSlots(int per_client, int total);
+  /// A place for one more stream of `client`, given back when the last copy of the handle goes;
+  /// null when a cap is reached (`reason` then says which).
+  std::shared_ptr<void> acquire(const std::string& client, std::string& reason);
+
+ private:
+  struct State {
+    std::mutex mutex;
+    std::map<std::string, int> open;  // per client address
+    int open_total = 0;
+  };
+  int per_client_;
+  int total_;
+  std::shared_ptr<State> state_ = std::make_shared<State>();
+};
+
+/// What the API handlers share: the runs, where assets/ and web/ are, the robot's static figures,
+/// the event streams' places and a flag that ends open event streams when the server stops.
 struct ApiContext {
   ApiContext(RunManager& run_manager, std::string root)
       : manager(run_manager), source_root(std::move(root)), robot(loadRobotFigures(source_root)) {}
   RunManager& manager;
   std::string source_root;
   std::shared_ptr<std::atomic<bool>> stopping = std::make_shared<std::atomic<bool>>(false);
+  StreamSlots streams{8, 64};  // HttpServer sets them from its options
   nlohmann::json robot;  // {"footprint_m", "camera"} from the robot JSON
   std::mutex scenes_mutex;
   std::map<std::string, std::shared_ptr<const SceneView>> scenes;

@@ -37,10 +37,87 @@ const char* typeName(const json& value) {
 // Millimetre (or milliradian) resolution keeps the state small and readable.
 double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
 
+// Follows a parse to tell where it failed as a JSON pointer ("/points/1/u"): nlohmann's
+// out_of_range for a number beyond a double's range says neither the field nor the byte.
+class PathTracker : public json::json_sax_t {
+ public:
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override {
+    frames_.push_back(Frame{});
+    return true;
+  }
+  bool key(string_t& key) override {
+    frames_.back().key = key;
+    return true;
+  }
+  bool end_object() override {
+    frames_.pop_back();
+    return value();
+  }
+  bool start_array(std::size_t) override {
+    frames_.push_back(Frame{true, 0, ""});
+    return true;
+  }
+  bool end_array() override {
+    frames_.pop_back();
+    return value();
+  }
+  bool parse_error(std::size_t, const std::string&, const json::exception&) override {
+    failed_at_ = pointer();
+    return false;
+  }
+  // "/" for the body itself, like the other errors about the whole body.
+  const std::string& failedAt() const { return failed_at_; }
+
+ private:
+  struct Frame {
+    bool array = false;
+    std::size_t index = 0;  // arrays: the element being read
+    std::string key;        // objects: the member being read
+  };
+  // A value ended: in an array, the next one has the next index.
+  bool value() {
+    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
+    return true;
+  }
+  std::string pointer() const {
+    std::string out;
+    for (const Frame& frame : frames_) {
+      out += '/';
+      if (frame.array) {
+        out += std::to_string(frame.index);
+        continue;
+      }
+      for (char c : frame.key) {  // RFC 6901: "~" -> "~0", "/" -> "~1"
+        if (c == '~') {
+          out += "~0";
+        } else if (c == '/') {
+          out += "~1";
+        } else {
+          out += c;
+        }
+      }
+    }
+    return out.empty() ? "/" : out;
+  }
+  std::vector<Frame> frames_;
+  std::string failed_at_ = "/";
+};
+
 }  // namespace
 
 json errorJson(const std::string& code, const std::string& message, const std::string& where) {
   return json{{"error", {{"code", code}, {"message", message}, {"where", where}}}};
+}
+
+std::string dumpJson(const json& value) {
+  return value.dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 json parseBodyObject(const std::string& body, const std::vector<std::string>& allowed,
@@ -50,9 +127,22 @@ json parseBodyObject(const std::string& body, const std::vector<std::string>& al
   try {
     doc = json::parse(body);
   } catch (const json::parse_error& error) {
-    // nlohmann's byte position tells the client where the text broke.
+    // nlohmann's byte position tells the client where the text broke. Its message quotes the
+    // bytes read last, which may be invalid UTF-8: dumpJson() replaces those.
     throw ApiError(400, "bad_json", std::string("the body is not valid JSON: ") + error.what(),
                    "byte " + std::to_string(error.byte));
+  } catch (const json::out_of_range&) {
+    // A number too large for a double (1e400, 5,000 digits): valid JSON, but no value we can hold.
+    // Parse again, only to find where it is (a failed body is rare and at most max_body_bytes).
+    PathTracker tracker;
+    json::sax_parse(body, &tracker);
+    throw ApiError(422, "invalid_value",
+                   "the number at " + tracker.failedAt() +
+                       " is out of range (numbers must fit a 64-bit float, |x| < 1.8e308)",
+                   tracker.failedAt());
+  } catch (const json::exception& error) {
+    throw ApiError(400, "bad_json", std::string("the body is not valid JSON: ") + error.what(),
+                   "/");
   }
   if (!doc.is_object()) {
     throw ApiError(400, "wrong_type",
@@ -103,6 +193,19 @@ std::optional<std::uint64_t> unsignedField(const json& object, const std::string
   if (found->is_number_integer()) {
     throw ApiError(422, "invalid_value", "'" + key + "' must not be negative",
                    where_prefix + "/" + key);
+  }
+  // An integer literal beyond 64 bits is read as a double: an integer still, only too large.
+  if (found->is_number_float()) {
+    const double value = found->get<double>();
+    if (value >= 18446744073709551616.0) {
+      throw ApiError(422, "invalid_value",
+                     "'" + key + "' must be at most 18446744073709551615 (2^64 - 1)",
+                     where_prefix + "/" + key);
+    }
+    if (value <= -9223372036854775808.0) {
+      throw ApiError(422, "invalid_value", "'" + key + "' must not be negative",
+                     where_prefix + "/" + key);
+    }
   }
   throw ApiError(400, "wrong_type",
                  "'" + key + "' must be a non-negative integer, not " +

@@ -26,7 +26,8 @@ using nlohmann::json;
 void sendJson(httplib::Response& res, const json& body, int status = 200) {
   res.status = status;
   res.set_header("Cache-Control", "no-store");
-  res.set_content(body.dump(), "application/json");
+  res.headers.erase("Content-Type");  // an answer begun before an exception has one already
+  res.set_content(dumpJson(body), "application/json");
 }
 
 void sendError(httplib::Response& res, int status, const std::string& code,
@@ -46,27 +47,41 @@ void sendPng(httplib::Response& res, const std::vector<std::uint8_t>& png) {
 
 using Handler = std::function<void(const httplib::Request&, httplib::Response&)>;
 
-// Turns every exception of a handler into the JSON error the contract promises.
+// Runs a handler and turns its exceptions into the JSON errors the contract promises.
+void runHandler(const Handler& handler, const httplib::Request& req, httplib::Response& res) {
+  try {
+    handler(req, res);
+  } catch (const ApiError& error) {
+    sendError(res, error.status, error.code, error.what(), error.where);
+  } catch (const RunLimitError& error) {
+    sendError(res, 409, "too_many_runs", error.what(), req.path);
+  } catch (const RunStateError& error) {
+    sendError(res, 409, "conflict", error.what(), req.path);
+  } catch (const sim::ScenarioError& error) {
+    sendError(res, 422, "bad_scenario", error.what(), error.file() + "#" + error.where());
+  } catch (const bt::BtError& error) {
+    // The scenario's tree does not load (an asset problem, like a bad scenario file).
+    sendError(res, 422, "bad_tree", error.what(), req.path);
+  } catch (const std::invalid_argument& error) {
+    sendError(res, 422, "invalid_value", error.what(), req.path);
+  } catch (const std::exception& error) {
+    spdlog::error("{} {}: {}", req.method, req.path, error.what());
+    sendError(res, 500, "internal", error.what(), req.path);
+  }
+}
+
+// Every route's handler: nothing thrown gets out, not even while writing an error (the last
+// resort is a fixed 500 body), so one request cannot take the server down.
 Handler guarded(Handler handler) {
   return [handler = std::move(handler)](const httplib::Request& req, httplib::Response& res) {
     try {
-      handler(req, res);
-    } catch (const ApiError& error) {
-      sendError(res, error.status, error.code, error.what(), error.where);
-    } catch (const RunLimitError& error) {
-      sendError(res, 409, "too_many_runs", error.what(), req.path);
-    } catch (const RunStateError& error) {
-      sendError(res, 409, "conflict", error.what(), req.path);
-    } catch (const sim::ScenarioError& error) {
-      sendError(res, 422, "bad_scenario", error.what(), error.file() + "#" + error.where());
-    } catch (const bt::BtError& error) {
-      // The scenario's tree does not load (an asset problem, like a bad scenario file).
-      sendError(res, 422, "bad_tree", error.what(), req.path);
-    } catch (const std::invalid_argument& error) {
-      sendError(res, 422, "invalid_value", error.what(), req.path);
-    } catch (const std::exception& error) {
-      spdlog::error("{} {}: {}", req.method, req.path, error.what());
-      sendError(res, 500, "internal", error.what(), req.path);
+      runHandler(handler, req, res);
+    } catch (...) {
+      res.status = 500;
+      res.headers.erase("Content-Type");
+      res.body =
+          R"({"error":{"code":"internal","message":"the answer could not be written","where":""}})";
+      res.set_header("Content-Type", "application/json");
     }
   };
 }
@@ -169,6 +184,43 @@ std::string sseMessage(const RunEvent& event) {
 }
 
 }  // namespace
+
+StreamSlots::StreamSlots(int per_client, int total)
+    : per_client_(std::max(1, per_client)), total_(std::max(1, total)) {}
+
+std::shared_ptr<void> StreamSlots::acquire(const std::string& client, std::string& reason) {
+  std::lock_guard lock(state_->mutex);
+  int& mine = state_->open[client];
+  if (mine >= per_client_) {
+    reason = "this client (" + client + ") has " + std::to_string(mine) +
+             " event streams open, the most one address may hold; close one first";
+    return nullptr;
+  }
+  if (state_->open_total >= total_) {
+    reason = "the server has " + std::to_string(state_->open_total) +
+             " event streams open, the most it serves at once";
+    if (mine == 0) state_->open.erase(client);
+    return nullptr;
+  }
+  ++mine;
+  ++state_->open_total;
+  // Gives the place back, whichever thread drops the handle's last copy.
+  struct Slot {
+    Slot(std::shared_ptr<State> slot_state, std::string slot_client)
+        : state(std::move(slot_state)), client(std::move(slot_client)) {}
+    Slot(const Slot&) = delete;
+    Slot& operator=(const Slot&) = delete;
+    std::shared_ptr<State> state;
+    std::string client;
+    ~Slot() {
+      std::lock_guard release_lock(state->mutex);
+      auto found = state->open.find(client);
+      if (found != state->open.end() && --found->second <= 0) state->open.erase(found);
+      --state->open_total;
+    }
+  };
+  return std::make_shared<Slot>(state_, client);
+}
 
 json robotFigures(const sim::RobotModel& robot) {
   const sim::CameraSpec& camera = robot.camera();
@@ -382,6 +434,13 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
           }
           after = std::stoull(resume);
         }
+        // Each open stream holds a server thread: cap them per client address and in all.
+        std::string refusal;
+        std::shared_ptr<void> slot = ctx->streams.acquire(req.remote_addr, refusal);
+        if (!slot) {
+          res.set_header("Retry-After", "5");
+          throw ApiError(429, "too_many_streams", refusal, req.path);
+        }
         res.set_header("Cache-Control", "no-store");
         res.set_header("X-Accel-Buffering", "no");
         auto stopping = ctx->stopping;
@@ -390,7 +449,7 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
         auto cursor = std::make_shared<std::uint64_t>(after);
         res.set_chunked_content_provider(
             "text/event-stream",
-            [live_run, stopping, cursor, last_write](std::size_t, httplib::DataSink& sink) {
+            [live_run, stopping, cursor, last_write, slot](std::size_t, httplib::DataSink& sink) {
               if (stopping->load() || !sink.is_writable()) {
                 sink.done();
                 return true;
@@ -516,28 +575,33 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                 sendJson(res, {{"answered", true}});
               }));
 
-  // Anything else under /api: 405 when the path exists with another method, else 404.
-  static const std::vector<std::regex> kKnownPaths = {
-      std::regex(R"(/api/(health|scenarios|openapi\.json|runs))"),
-      std::regex(R"(/api/runs/[^/]+(/(pause|resume|stop|report|camera\.png|depth\.png|map\.png|)"
-                 R"(map|state|tree|events|operator|operator/(picture\.png|overlay\.png|points|)"
-                 R"(accept|auto)))?)")};
+  // Anything else under /api: 405 (with the methods the path has) when the path exists with
+  // another method, else 404.
+  static const std::vector<std::pair<std::regex, const char*>> kKnownPaths = {
+      {std::regex(R"(/api/(health|scenarios|openapi\.json))"), "GET"},
+      {std::regex(R"(/api/runs)"), "GET, POST"},
+      {std::regex(R"(/api/runs/[^/]+)"), "GET"},
+      {std::regex(R"(/api/runs/[^/]+/(pause|resume|stop|operator/(points|accept|auto)))"), "POST"},
+      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|state|tree|)"
+                  R"(events|operator|operator/(picture\.png|overlay\.png)))"),
+       "GET"}};
   const Handler fallback = [](const httplib::Request& req, httplib::Response& res) {
-    for (const std::regex& known : kKnownPaths) {
+    for (const auto& [known, allow] : kKnownPaths) {
       if (std::regex_match(req.path, known)) {
-        res.set_header("Allow", "GET, POST");
-        sendError(res, 405, "method_not_allowed", req.method + " is not allowed on " + req.path,
+        res.set_header("Allow", allow);
+        sendError(res, 405, "method_not_allowed",
+                  req.method + " is not allowed on " + req.path + " (allowed: " + allow + ")",
                   req.path);
         return;
       }
     }
     sendError(res, 404, "no_route", "no API endpoint " + req.method + " " + req.path, req.path);
   };
-  server.Get("/api/.*", fallback);
-  server.Post("/api/.*", fallback);
-  server.Put("/api/.*", fallback);
-  server.Patch("/api/.*", fallback);
-  server.Delete("/api/.*", fallback);
+  server.Get("/api/.*", guarded(fallback));
+  server.Post("/api/.*", guarded(fallback));
+  server.Put("/api/.*", guarded(fallback));
+  server.Patch("/api/.*", guarded(fallback));
+  server.Delete("/api/.*", guarded(fallback));
 }
 
 }  // namespace evb::server

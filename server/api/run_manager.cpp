@@ -94,7 +94,7 @@ std::shared_ptr<const std::string> LiveRun::stateText() const {
     // Ten clients polling at 10 Hz ask for the same snapshot many times: serialise it once.
     nlohmann::json state = snapshot ? stateJson(*snapshot) : nlohmann::json::object();
     state["camera"] = camera ? cameraJson(*camera) : nlohmann::json(nullptr);
-    cached_state_ = std::make_shared<const std::string>(state.dump());
+    cached_state_ = std::make_shared<const std::string>(dumpJson(state));
     cached_snapshot_ = snapshot;
     cached_camera_ = camera;
   }

@@ -69,6 +69,10 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
       } catch (const std::invalid_argument& error) {
         std::cerr << "evbsort serve: " << error.what() << '\n';
         return 2;
+      } catch (const std::runtime_error& error) {  // cannot bind: "port P on HOST is in use"
+        std::cerr << "evbsort serve: " << error.what() << '\n';
+        manager.shutdown();
+        return 1;
       }
       server.stop();
       manager.shutdown();

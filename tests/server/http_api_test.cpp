@@ -295,6 +295,207 @@ TEST(HttpApi, PastRunsAreListedAfterARestart) {
   EXPECT_EQ(pause->status, 409);
 }
 
+// Hostile input, row 1: a path that decodes to invalid UTF-8 made the server abort (nlohmann's
+// dump() throws on invalid UTF-8 while building the error JSON, and threw again in the exception
+// handler). Static paths need no token, so one packet stopped a token-protected server.
+TEST(HttpApi, InvalidUtf8InAPathIsAJsonErrorAndTheServerGoesOn) {
+  TestServer server(tempPath("utf8"), "s3cret-token");
+  const std::string replacement = "\xef\xbf\xbd";  // U+FFFD stands for each invalid byte
+  httplib::Client anonymous = server.client();
+  httplib::Client client = server.client("s3cret-token");
+  for (const char* path : {"/%ff", "/%ff/", "/css/%c3%28.css", "/%ed%a0%80.js"}) {
+    httplib::Result result = anonymous.Get(path);
+    ASSERT_TRUE(result) << path << ": no answer (did the server abort?)";
+    EXPECT_EQ(result->status, 404) << path;
+    EXPECT_EQ(errorOf(result)["code"], "not_found") << path;
+  }
+  for (const char* path : {"/api/runs/%ff/state", "/api/runs/%ff", "/api/runs/%ff/events",
+                           "/api/runs/%c0%af/tree", "/api/%ff"}) {
+    httplib::Result result = client.Get(path);
+    ASSERT_TRUE(result) << path << ": no answer (did the server abort?)";
+    EXPECT_EQ(result->status, 404) << path;
+    const json error = errorOf(result);
+    EXPECT_NE(error.value("where", "").find(replacement), std::string::npos) << error.dump();
+    EXPECT_NE(error.value("message", "").find(replacement), std::string::npos) << error.dump();
+  }
+  httplib::Result post = client.Post("/api/runs/%ff/pause", "{}", "application/json");
+  ASSERT_TRUE(post);
+  EXPECT_EQ(post->status, 404);
+  EXPECT_EQ(errorOf(post)["code"], "unknown_run");
+  // A raw 0xff byte in the request line, on a static path and on an API path (no token: 401).
+  const std::string raw_static =
+      rawExchange(server.port(), "GET /\xff.js HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(rawStatus(raw_static), 404) << raw_static;
+  EXPECT_EQ(rawError(raw_static)["code"], "not_found");
+  const std::string raw_api = rawExchange(
+      server.port(), "GET /api/runs/\xff HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(rawStatus(raw_api), 401) << raw_api;
+  // Errors httplib answers itself (another method on a static path) go through the same code.
+  const std::string raw_put = rawExchange(
+      server.port(),
+      "PUT /%ff HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
+  EXPECT_TRUE(rawStatus(raw_put) == 404 || rawStatus(raw_put) == 405) << raw_put;
+  EXPECT_FALSE(rawError(raw_put).empty()) << raw_put;
+  // Still serving.
+  httplib::Result health = client.Get("/api/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+// Hostile input, row 2: a body with invalid UTF-8 was 500 (the parse error's message quoted the
+// byte, and the error JSON could not be written).
+TEST(HttpApi, BodiesWithInvalidUtf8Are400BadJson) {
+  TestServer server;
+  httplib::Client client = server.client();
+  for (const char* body :
+       {"{\"scenario\":\"\xff\"}", "{\"scenario\":\"mini\",\"\xfe\":1}",
+        "{\"scenario\":\"\xc0\xaf\"}", "{\"scenario\":\"\xed\xa0\x80\"}", "\xff"}) {
+    httplib::Result result = client.Post("/api/runs", body, "application/json");
+    ASSERT_TRUE(result) << body;
+    EXPECT_EQ(result->status, 400) << body << " -> " << result->body;
+    const json error = errorOf(result);
+    EXPECT_EQ(error["code"], "bad_json") << result->body;
+    EXPECT_EQ(error.value("where", "").rfind("byte ", 0), 0u) << result->body;
+  }
+  EXPECT_TRUE(server.store().listRuns().empty());
+}
+
+// Hostile input, row 3: numbers outside a double's range (nlohmann throws out_of_range 406 while
+// parsing) were 500. Now 422 `invalid_value` with `where` = the number's JSON path.
+TEST(HttpApi, OutOfRangeNumbersAre422NamingTheField) {
+  TestServer server;
+  httplib::Client client = server.client();
+  const std::string digits(5000, '9');
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{\"scenario\": \"mini\", \"seed\": 1e400}", "/seed"},
+      {"{\"seed\": 1e400, \"scenario\": \"mini\"}", "/seed"},
+      {"{\"scenario\": \"mini\", \"seed\": " + digits + "}", "/seed"},
+      {"{\"scenario\": \"mini\", \"seed\": -" + digits + "}", "/seed"},
+      {"{\"scenario\": \"mini\", \"seed\": 0." + digits + "e999}", "/seed"},
+      {"{\"scenario\": \"mini\", \"realtime_factor\": -1E+400}", "/realtime_factor"},
+      {"{\"scenario\": \"mini\", \"operator_faults\": 1e400}", "/operator_faults"},
+      {"{\"scenario\": \"mini\", \"seed\": [1, {\"a\": 1e400}]}", "/seed/1/a"},
+      {"{\"scenario\": \"mini\", \"a/b~\": [[0], [1, 2, 1e400]]}", "/a~1b~0/1/2"},
+      {"[0, 1e400]", "/1"},
+      {"1e400", "/"},
+      // An integer beyond 64 bits is representable as a double but not as a seed.
+      {"{\"scenario\": \"mini\", \"seed\": 18446744073709551616}", "/seed"},
+  };
+  for (const auto& [body, where] : cases) {
+    httplib::Result result = client.Post("/api/runs", body, "application/json");
+    ASSERT_TRUE(result) << body.substr(0, 80);
+    EXPECT_EQ(result->status, 422) << body.substr(0, 80) << " -> " << result->body.substr(0, 300);
+    const json error = errorOf(result);
+    EXPECT_EQ(error["code"], "invalid_value") << result->body.substr(0, 300);
+    EXPECT_EQ(error["where"], where) << body.substr(0, 80);
+    EXPECT_LT(result->body.size(), 1000u) << "the error quotes the whole number";
+  }
+  // Tiny numbers are fine (they round to 0), and the largest seed is accepted by the parser.
+  httplib::Result tiny =
+      client.Post("/api/runs", "{\"scenario\": \"mini\", \"operator_faults\": 1e-400, \"x\": 1}",
+                  "application/json");
+  ASSERT_TRUE(tiny);
+  EXPECT_EQ(errorOf(tiny)["where"], "/x");
+  EXPECT_TRUE(server.store().listRuns().empty());
+  ASSERT_TRUE(client.Get("/api/health"));
+}
+
+// Hostile input, row 5: cpp-httplib sets SO_REUSEPORT, so a second server on a port in use
+// started and shared it (the kernel split the connections between the two).
+TEST(HttpApi, APortInUseIsRefusedNotShared) {
+  // A socket bound the way an earlier evbsort bound its port (SO_REUSEADDR and SO_REUSEPORT).
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  const int yes = 1;
+  setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  setsockopt(fd, SOL_SOCKET, SO_REUSEPORT, &yes, sizeof(yes));
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_port = 0;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)), 0);
+  ASSERT_EQ(::listen(fd, 4), 0);
+  socklen_t length = sizeof(address);
+  ASSERT_EQ(getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length), 0);
+  const int port = ntohs(address.sin_port);
+
+  ResultsStore store(":memory:");
+  RunManager manager(RunManager::Options{sourceRoot()}, store);
+  HttpServerOptions options;
+  options.host = "127.0.0.1";
+  options.port = port;
+  options.source_root = sourceRoot();
+  const std::string expected = "port " + std::to_string(port) + " on 127.0.0.1 is in use";
+  {
+    HttpServer second(options, manager);
+    try {
+      second.start();
+      ADD_FAILURE() << "the server started on port " << port << ", which is in use";
+    } catch (const std::runtime_error& error) {
+      EXPECT_NE(std::string(error.what()).find(expected), std::string::npos) << error.what();
+    }
+  }
+  ::close(fd);
+
+  // Nor does a second server share the port of a running one.
+  TestServer first;
+  options.port = first.port();
+  HttpServer third(options, manager);
+  EXPECT_THROW(third.start(), std::runtime_error);
+  httplib::Result health = first.client().Get("/api/health");
+  ASSERT_TRUE(health);
+  EXPECT_EQ(health->status, 200);
+}
+
+// Hostile input, row 6: httplib reads a POST/PUT/PATCH body without Content-Length until the
+// connection closes, so `curl -X POST .../pause` got 400 after the 10 s read timeout and a bodiless
+// PUT hung as long. A request without Content-Length or Transfer-Encoding has no body
+// (RFC 9112 6.3): POST reaches its handler with an empty body, PUT/PATCH are 405 at once.
+TEST(HttpApi, ABodilessPostIsAnEmptyBodyAndPutOrPatchAre405AtOnce) {
+  TestServer server;
+  const auto exchange = [&](const std::string& method, const std::string& path) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::string answer = rawExchange(
+        server.port(),
+        method + " " + path + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n", 3.0);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    EXPECT_LT(seconds, 1.5) << method << " " << path;
+    return answer;
+  };
+  const std::string pause = exchange("POST", "/api/runs/nope/pause");
+  EXPECT_EQ(rawStatus(pause), 404) << pause;
+  EXPECT_EQ(rawError(pause)["code"], "unknown_run") << pause;
+  const std::string create = exchange("POST", "/api/runs");
+  EXPECT_EQ(rawStatus(create), 400) << create;
+  EXPECT_EQ(rawError(create)["code"], "bad_json") << create;
+
+  struct WrongMethod {
+    const char* method;
+    const char* path;
+    const char* allow;
+  };
+  for (const WrongMethod& wrong : std::vector<WrongMethod>{{"PUT", "/api/runs", "GET, POST"},
+                                                           {"PATCH", "/api/runs/1", "GET"},
+                                                           {"PUT", "/api/runs/1/pause", "POST"},
+                                                           {"PATCH", "/api/health", "GET"},
+                                                           {"DELETE", "/api/runs/1/events", "GET"},
+                                                           {"PUT", "/index.html", "GET"},
+                                                           {"PATCH", "/", "GET"},
+                                                           {"POST", "/app.js", "GET"},
+                                                           {"DELETE", "/app.js", "GET"}}) {
+    const std::string answer = exchange(wrong.method, wrong.path);
+    EXPECT_EQ(rawStatus(answer), 405) << wrong.method << " " << wrong.path << ": " << answer;
+    EXPECT_EQ(rawHeader(answer, "Allow"), wrong.allow) << wrong.method << " " << wrong.path;
+    EXPECT_EQ(rawHeader(answer, "Content-Type"), "application/json") << answer;
+    EXPECT_EQ(rawError(answer)["code"], "method_not_allowed")
+        << answer;
+  }
+  const std::string nothing = exchange("PUT", "/api/nothing");
+  EXPECT_EQ(rawStatus(nothing), 404) << nothing;
+  EXPECT_TRUE(server.store().listRuns().empty());
+}
+
 TEST(HttpApi, EachScenarioHasAMapViewWithItsBinsAndAFreeStartCell) {
   ResultsStore store(":memory:");
   RunManager manager(RunManager::Options{sourceRoot()}, store);

@@ -3,6 +3,8 @@
 // store rows, stopping, the active-run limit.
 #include <opencv2/imgcodecs.hpp>
 
+#include <cstring>
+
 #include "tests/server/server_fixture.h"
 
 namespace evb::server::testing {
@@ -265,6 +267,111 @@ TEST(HttpRun, StoppedRunsAreRecordedAndTheActiveRunLimitHolds) {
   ASSERT_TRUE(report);
   EXPECT_EQ(report->status, 200);
   EXPECT_TRUE(bodyOf(report).contains("summary"));
+}
+
+// Hostile input, row 3 on the operator's clicks: numbers outside a double's range were 500; now
+// 422 `invalid_value` naming the number's JSON path, before the request is looked at.
+TEST(HttpRun, OutOfRangeNumbersInOperatorClicksAre422NamingTheField) {
+  TestServer server;
+  httplib::Client client = server.client();
+  const std::string id = createRun(client, "web");
+  ASSERT_FALSE(id.empty());
+  const std::string points_url = "/api/runs/" + id + "/operator/points";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"{\"frame\": 1e400, \"points\": []}", "/frame"},
+      {"{\"frame\": " + std::string(5000, '7') + ", \"points\": []}", "/frame"},
+      {"{\"frame\": 1, \"points\": [{\"u\": 1e400, \"v\": 1}]}", "/points/0/u"},
+      {"{\"frame\": 1, \"points\": [{\"u\": 1, \"v\": 2}, {\"u\": 3, \"v\": -1e400}]}",
+       "/points/1/v"},
+  };
+  for (const auto& [body, where] : cases) {
+    httplib::Result result = client.Post(points_url.c_str(), body, "application/json");
+    ASSERT_TRUE(result) << body.substr(0, 80);
+    EXPECT_EQ(result->status, 422) << body.substr(0, 80) << " -> " << result->body.substr(0, 300);
+    const json error = errorOf(result);
+    EXPECT_EQ(error["code"], "invalid_value") << result->body.substr(0, 300);
+    EXPECT_EQ(error["where"], where) << body.substr(0, 80);
+  }
+  httplib::Result stop = client.Post(("/api/runs/" + id + "/stop").c_str(), "", "application/json");
+  ASSERT_TRUE(stop);
+  EXPECT_EQ(stop->status, 200) << stop->body;
+}
+
+// Hostile input, row 4: 48 pool threads, each held by an event stream or by a client that never
+// finishes its request line, and the server stopped answering, token or not. Now one client
+// address holds at most 8 streams (the 9th is 429), a request's headers must keep coming (5 s
+// read timeout), and the pool grows with the connections, so /api/health answers at once.
+TEST(HttpRun, HeldEventStreamsAndSlowClientsLeaveTheServerAnswering) {
+  TestServer server;
+  httplib::Client client = server.client();
+  const std::string id = createRun(client, "web");
+  ASSERT_FALSE(id.empty());
+  const std::string events =
+      "GET /api/runs/" + id + "/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  std::vector<std::unique_ptr<RawConnection>> streams;
+  int open = 0;
+  int refused = 0;
+  for (int i = 0; i < 20; ++i) {
+    auto stream = std::make_unique<RawConnection>(server.port(), 3.0);
+    ASSERT_TRUE(stream->connected()) << "stream " << i << ": " << std::strerror(stream->error());
+    ASSERT_TRUE(stream->send(events));
+    const std::string head = stream->readUntil("\r\n\r\n");
+    const int status = rawStatus(head);
+    if (status == 200) {
+      ++open;
+      EXPECT_EQ(rawHeader(head, "Content-Type"), "text/event-stream") << head;
+    } else if (status == 429) {
+      ++refused;
+      const std::string answer = stream->readUntil("}}");
+      EXPECT_EQ(rawError(answer)["code"], "too_many_streams")
+          << answer;
+      EXPECT_FALSE(rawHeader(answer, "Retry-After").empty()) << answer;
+    } else {
+      ADD_FAILURE() << "stream " << i << ": " << head;
+    }
+    streams.push_back(std::move(stream));
+  }
+  EXPECT_EQ(open, 8);
+  EXPECT_EQ(refused, 12);
+
+  // 60 clients that send part of a request line and then nothing.
+  std::vector<std::unique_ptr<RawConnection>> slow;
+  for (int i = 0; i < 60; ++i) {
+    auto connection = std::make_unique<RawConnection>(server.port(), 1.0);
+    ASSERT_TRUE(connection->connected()) << "slow client " << i << ": " << std::strerror(connection->error());
+    connection->send("GET /api/heal");
+    slow.push_back(std::move(connection));
+  }
+  httplib::Client health_client("127.0.0.1", server.port());
+  health_client.set_connection_timeout(1, 0);
+  health_client.set_read_timeout(1, 0);
+  const auto start = std::chrono::steady_clock::now();
+  httplib::Result health = health_client.Get("/api/health");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(health) << "/api/health did not answer within 1 s";
+  EXPECT_EQ(health->status, 200);
+  EXPECT_LT(seconds, 1.0);
+
+  // Closed streams give their places back (the stream notices within its 500 ms wait).
+  streams.clear();
+  slow.clear();
+  EXPECT_TRUE(waitFor(
+      [&] {
+        std::vector<std::unique_ptr<RawConnection>> again;
+        for (int i = 0; i < 8; ++i) {
+          auto stream = std::make_unique<RawConnection>(server.port(), 3.0);
+          if (!stream->send(events) || rawStatus(stream->readUntil("\r\n\r\n")) != 200) {
+            return false;
+          }
+          again.push_back(std::move(stream));
+        }
+        return true;
+      },
+      5.0));
+  httplib::Result stop = client.Post(("/api/runs/" + id + "/stop").c_str(), "", "application/json");
+  ASSERT_TRUE(stop);
+  EXPECT_EQ(stop->status, 200) << stop->body;
 }
 
 }  // namespace

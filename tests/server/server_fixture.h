@@ -2,9 +2,16 @@
 // manager, HTTP server; plus small helpers for JSON requests with httplib's client.
 #pragma once
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -103,6 +110,124 @@ inline json bodyOf(const httplib::Result& result) {
   EXPECT_TRUE(result);
   if (!result) return json::object();
   return json::parse(result->body, nullptr, false);
+}
+
+/// A plain TCP connection to 127.0.0.1:port for what httplib's client will not send (no
+/// Content-Length, raw bytes in the request line, a request that never ends). Every read waits at
+/// most `timeout_s`, so a server that does not answer fails the test instead of hanging it.
+class RawConnection {
+ public:
+  RawConnection(int port, double timeout_s = 3.0) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    if (fd_ < 0) return;
+    // connect() waits up to SO_SNDTIMEO: 5 s, as a full accept queue drops SYNs for a while.
+    setTimeout(SO_SNDTIMEO, 5.0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(static_cast<std::uint16_t>(port));
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
+      error_ = errno;
+      ::close(fd_);
+      fd_ = -1;
+      return;
+    }
+    setTimeout(SO_RCVTIMEO, timeout_s);
+    setTimeout(SO_SNDTIMEO, timeout_s);
+  }
+  ~RawConnection() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  RawConnection(const RawConnection&) = delete;
+  RawConnection& operator=(const RawConnection&) = delete;
+
+  bool connected() const { return fd_ >= 0; }
+  /// errno of a failed connect().
+  int error() const { return error_; }
+
+  bool send(const std::string& bytes) {
+    std::size_t sent = 0;
+    while (fd_ >= 0 && sent < bytes.size()) {
+      const ssize_t n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+      if (n <= 0) return false;
+      sent += static_cast<std::size_t>(n);
+    }
+    return fd_ >= 0;
+  }
+
+  /// Reads until `marker` has arrived (returns everything read so far, marker included), the peer
+  /// closes, or a read times out (then whatever came, possibly nothing).
+  std::string readUntil(const std::string& marker) {
+    char buffer[4096];
+    while (fd_ >= 0 && (marker.empty() || received_.find(marker) == std::string::npos)) {
+      const ssize_t n = ::recv(fd_, buffer, sizeof(buffer), 0);
+      if (n <= 0) break;
+      received_.append(buffer, static_cast<std::size_t>(n));
+    }
+    return received_;
+  }
+  /// Reads until the peer closes (or a read times out).
+  std::string readAll() { return readUntil(""); }
+
+ private:
+  void setTimeout(int option, double seconds) {
+    timeval tv{};
+    tv.tv_sec = static_cast<time_t>(seconds);
+    tv.tv_usec = static_cast<suseconds_t>((seconds - static_cast<double>(tv.tv_sec)) * 1e6);
+    setsockopt(fd_, SOL_SOCKET, option, &tv, sizeof(tv));
+  }
+
+  int fd_ = -1;
+  int error_ = 0;
+  std::string received_;
+};
+
+/// One HTTP/1.1 exchange on a fresh connection (`Connection: close`): the whole answer, or "" when
+/// none came within `timeout_s`.
+inline std::string rawExchange(int port, const std::string& request, double timeout_s = 3.0) {
+  RawConnection connection(port, timeout_s);
+  if (!connection.connected() || !connection.send(request)) return "";
+  return connection.readAll();
+}
+
+/// The status code of a raw answer ("HTTP/1.1 404 Not Found..." -> 404), 0 if there is none.
+inline int rawStatus(const std::string& answer) {
+  if (answer.rfind("HTTP/1.", 0) != 0 || answer.size() < 12) return 0;
+  return std::atoi(answer.c_str() + 9);
+}
+
+/// The body of a raw answer (after the blank line; not de-chunked).
+inline std::string rawBody(const std::string& answer) {
+  const std::size_t end = answer.find("\r\n\r\n");
+  return end == std::string::npos ? "" : answer.substr(end + 4);
+}
+
+/// The `error` object of a raw answer's JSON body ({} when the body is not such an error).
+inline json rawError(const std::string& answer) {
+  const json body = json::parse(rawBody(answer), nullptr, false);
+  if (!body.is_object() || !body.contains("error") || !body["error"].is_object()) {
+    return json::object();
+  }
+  return body["error"];
+}
+
+/// A header of a raw answer (case-insensitive name), "" when absent.
+inline std::string rawHeader(const std::string& answer, const std::string& name) {
+  const std::size_t end = answer.find("\r\n\r\n");
+  std::size_t at = answer.find("\r\n");
+  while (at != std::string::npos && at < end) {
+    const std::size_t next = answer.find("\r\n", at + 2);
+    const std::string line = answer.substr(at + 2, next - at - 2);
+    const std::size_t colon = line.find(':');
+    if (colon != std::string::npos && colon == name.size() &&
+        std::equal(name.begin(), name.end(), line.begin(),
+                   [](char a, char b) { return std::tolower(a) == std::tolower(b); })) {
+      const std::size_t value = line.find_first_not_of(' ', colon + 1);
+      return value == std::string::npos ? "" : line.substr(value);
+    }
+    at = next;
+  }
+  return "";
 }
 
 /// Polls `condition` every 20 ms until it holds or `timeout_s` passes.
