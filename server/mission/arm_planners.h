@@ -20,7 +20,9 @@ namespace evb::mission {
 class RobotIo;
 
 struct ArmPlannersOptions {
-  double plan_time_limit_s = 5.0;  // a guard: plans end on their collision-check budget
+  // A guard only: plans end on their collision-check budget (about 1 s here). Generous, so that a
+  // loaded machine (a campaign, a build beside it) cannot end a search early and change the run.
+  double plan_time_limit_s = 60.0;
 };
 
 /// Owns the planners; each query first puts the cell model and the base where the robot
