@@ -91,7 +91,9 @@ skills::Progress KmrRobot::armProgress() {
 
 skills::Progress KmrRobot::detectionProgress() {
   const skills::Progress progress = detection_.progress();
-  if (progress.state == skills::Progress::State::kSucceeded) {
+  if (progress.state == skills::Progress::State::kSucceeded && !attribution_.detection_noted) {
+    // Once per detection: a success polled again after the part was placed names no new part.
+    attribution_.detection_noted = true;
     attribution_.part_id = detection_.detection().part_id;
   }
   // A search that finds nothing is no part's failure; a re-track of the current part is.
