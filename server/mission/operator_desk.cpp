@@ -13,12 +13,11 @@ OperatorDesk::OperatorDesk(perception::Tracker& tracker, int max_answers, DeskHo
 void OperatorDesk::open(sim::PartClass part_class, const sim::RgbdFrame& frame) {
   last_outcome_.reset();
   answers_ = 0;
-  request_.part_class = part_class;
-  openOn(frame, std::nullopt);
+  openOn(part_class, frame, std::nullopt);
 }
 
-void OperatorDesk::openOn(const sim::RgbdFrame& frame, std::optional<std::string> rejection) {
-  const sim::PartClass part_class = request_.part_class;
+void OperatorDesk::openOn(sim::PartClass part_class, const sim::RgbdFrame& frame,
+                          std::optional<std::string> rejection) {
   const perception::ObjectModel& model = tracker_.model(part_class);
   frame_ = &frame;
   request_ = OperatorRequest{};
@@ -81,7 +80,7 @@ TrackingOutcome OperatorDesk::answer(const std::vector<sim::ImagePoint>& points)
     finish(std::move(verdict));
   } else {
     // Ask again on a new frame: the person looks at the scene anew.
-    openOn(hooks_.capture_frame(), outcome.rejection_reason);
+    openOn(request_.part_class, hooks_.capture_frame(), outcome.rejection_reason);
   }
   return outcome;
 }

@@ -105,7 +105,8 @@ class OperatorDesk {
  private:
   enum class State { kIdle, kWaitingForClicks, kAwaitingAcceptance };
   TrackingOutcome track(const std::vector<sim::ImagePoint>& points, bool with_overlay);
-  void openOn(const sim::RgbdFrame& frame, std::optional<std::string> rejection);
+  void openOn(sim::PartClass part_class, const sim::RgbdFrame& frame,
+              std::optional<std::string> rejection);
   void finish(DeskVerdict verdict);
 
   perception::Tracker& tracker_;

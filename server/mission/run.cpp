@@ -124,7 +124,8 @@ struct Run::Impl : bt::StatusObserver {
     event.sequence = ++event_sequence;
     event.sim_time_s = world->time();
     event.type = type;
-    event.json = payload.dump();
+    // Names from tree files reach the events: invalid UTF-8 in an asset must not throw here.
+    event.json = payload.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
     std::vector<EventListener> current;
     {
       std::lock_guard lock(listeners_mutex);

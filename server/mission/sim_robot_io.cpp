@@ -23,8 +23,8 @@ std::vector<sim::LaserScan> SimRobotIo::scanLasers() {
 void SimRobotIo::captureRgbd(sim::RgbdFrame& frame) {
   const Eigen::Isometry3d X_WC = world_.framePose("camera_optical_frame");
   sensors_.sync(world_.sceneGeometry());
-  if (keep_labels_) labels_.clear();
-  sensors_.renderRgbd(X_WC, world_.time(), frame, keep_labels_ ? &labels_ : nullptr);
+  labels_.clear();
+  sensors_.renderRgbd(X_WC, world_.time(), frame, &labels_);
 }
 
 const sim::CameraIntrinsics& SimRobotIo::cameraIntrinsics() const {

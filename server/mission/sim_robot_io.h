@@ -36,17 +36,14 @@ class SimRobotIo final : public RobotIo {
   void holdArm() override;
   void commandVacuum(bool on) override;
 
-  /// Body id per pixel of the last frame captured with labels (-1: no body).
+  /// Body id per pixel of the last frame captured (-1: no body). Rendering it costs nothing in
+  /// noise or determinism.
   const std::vector<std::int32_t>& lastFrameLabels() const { return labels_; }
-  /// Whether captureRgbd keeps the label image (the simulated operator needs it for the frames
-  /// it is asked about; rendering it costs nothing in noise or determinism).
-  void setKeepLabels(bool keep) { keep_labels_ = keep; }
 
  private:
   sim::World& world_;
   sim::Sensors& sensors_;
   std::vector<std::int32_t> labels_;
-  bool keep_labels_ = true;
 };
 
 }  // namespace evb::mission
