@@ -8,7 +8,6 @@
 #include <cmath>
 #include <limits>
 
-
 namespace evb::planning {
 namespace {
 
@@ -172,9 +171,9 @@ double accelerationRatio(const JointTrajectory& t, const ArmConfig& a_lim) {
   for (std::size_t k = 1; k < t.times_s.size(); ++k) {
     const double dt = t.times_s[k] - t.times_s[k - 1];
     if (dt <= 0.0) continue;
-    ratio = std::max(
-        ratio,
-        ((t.velocities_radps[k] - t.velocities_radps[k - 1]).cwiseAbs() / dt).cwiseQuotient(a_lim).maxCoeff());
+    ratio = std::max(ratio, ((t.velocities_radps[k] - t.velocities_radps[k - 1]).cwiseAbs() / dt)
+                                .cwiseQuotient(a_lim)
+                                .maxCoeff());
   }
   return ratio;
 }

@@ -113,7 +113,8 @@ class ElasticThreadPool final : public httplib::TaskQueue {
         const std::size_t id = next_id_++;
         workers_.emplace(id, std::thread([this, id] { work(id); }));
       } catch (const std::exception& error) {  // no more threads: a running worker will get it
-        spdlog::warn("serve: cannot start a worker thread ({}); the connection waits", error.what());
+        spdlog::warn("serve: cannot start a worker thread ({}); the connection waits",
+                     error.what());
       }
     }
     wake_.notify_one();
@@ -216,8 +217,9 @@ std::string bindFailure(const std::string& host, int port) {
   }
   freeaddrinfo(found);
   if (error == EADDRINUSE) {
-    return where + " is in use (another evbsort serve, or another program, listens there; "
-                   "choose another --port)";
+    return where +
+           " is in use (another evbsort serve, or another program, listens there; "
+           "choose another --port)";
   }
   if (error == EACCES) return "cannot bind " + where + ": permission denied";
   if (error == EADDRNOTAVAIL) return "cannot bind " + where + ": not an address of this machine";
@@ -351,9 +353,8 @@ HttpServer::HttpServer(HttpServerOptions options, RunManager& manager)
   const httplib::Server::Handler read_only = [](const httplib::Request& req,
                                                 httplib::Response& res) {
     res.set_header("Allow", "GET");
-    sendError(res, 405, "method_not_allowed", req.method + " is not allowed on " + req.path +
-                                                  " (allowed: GET)",
-              req.path);
+    sendError(res, 405, "method_not_allowed",
+              req.method + " is not allowed on " + req.path + " (allowed: GET)", req.path);
   };
   server.Post(".*", read_only);
   server.Put(".*", read_only);

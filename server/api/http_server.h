@@ -12,9 +12,9 @@ class RunManager;
 /// How the server listens and whom it lets in.
 struct HttpServerOptions {
   std::string host = "127.0.0.1";
-  int port = 8080;                         // 0 = any free port (tests)
-  std::string token;                       // required (non-empty) unless host is loopback
-  std::string source_root;                 // repository root: assets/, web/, server/api/openapi.json
+  int port = 8080;          // 0 = any free port (tests)
+  std::string token;        // required (non-empty) unless host is loopback
+  std::string source_root;  // repository root: assets/, web/, server/api/openapi.json
   std::size_t max_body_bytes = 64 * 1024;  // larger request bodies are refused with 413
   // Every open connection holds a server thread (an event stream for as long as it is open, a
   // keep-alive client while it waits, a slow client while it sends): the pool starts threads as
@@ -22,8 +22,8 @@ struct HttpServerOptions {
   int max_threads = 256;
   int max_event_streams_per_client = 8;  // per client address; one more is 429 too_many_streams
   int max_event_streams = 64;            // in all
-  int read_timeout_s = 5;                // a request (line, headers, body) that stalls this long ends
-  int keep_alive_timeout_s = 3;          // an idle keep-alive connection ends after this
+  int read_timeout_s = 5;        // a request (line, headers, body) that stalls this long ends
+  int keep_alive_timeout_s = 3;  // an idle keep-alive connection ends after this
 };
 
 /// Serves the API and the page. Guarantees: it binds 127.0.0.1 unless told otherwise and refuses

@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "server/store/results_store.h"
 #include "server/mission/run.h"
+#include "server/store/results_store.h"
 
 namespace evb::server {
 

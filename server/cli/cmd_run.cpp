@@ -13,8 +13,8 @@
 
 #include "server/cli/commands.h"
 #include "server/mission/mission_report.h"
-#include "server/store/results_store.h"
 #include "server/mission/run.h"
+#include "server/store/results_store.h"
 
 namespace evb::server {
 namespace {

@@ -6,10 +6,10 @@
 #include <iostream>
 #include <memory>
 
-#include "server/cli/commands.h"
 #include "server/api/http_server.h"
-#include "server/store/results_store.h"
 #include "server/api/run_manager.h"
+#include "server/cli/commands.h"
+#include "server/store/results_store.h"
 
 namespace evb::server {
 

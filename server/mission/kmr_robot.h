@@ -28,8 +28,8 @@ namespace evb::mission {
 class PartLedger;
 
 struct KmrRobotOptions {
-  std::string models_dir;              // the tracker's CAD models (assets/models)
-  int max_operator_answers = 5;        // answers per detection before DetectObject fails
+  std::string models_dir;               // the tracker's CAD models (assets/models)
+  int max_operator_answers = 5;         // answers per detection before DetectObject fails
   double arm_plan_time_limit_s = 60.0;  // a guard only (see ArmPlannersOptions)
   NavigationDriverOptions navigation;
 };
