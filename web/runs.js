@@ -40,10 +40,11 @@ export function renderRuns(runs, selectedId, onSelect) {
     const row = document.createElement('tr');
     row.dataset.id = run.id;
     if (run.id === selectedId) row.classList.add('selected');
-    // Totals over the recorded trials; a run with none recorded yet shows its current trial.
-    const recorded = run.trials > 0;
+    // Totals over every part recorded (ended trials and an interrupted one); a run with no part
+    // recorded yet shows its current progress.
+    const recorded = run.trials_total > 0;
     const placed = recorded ? `${run.trials_placed}/${run.trials_total}` : `${run.parts_placed}/${run.parts_total}`;
-    const simTime = recorded ? run.trials_sim_time_s_mean : run.sim_time_s;
+    const simTime = run.trials > 0 ? run.trials_sim_time_s_mean : run.sim_time_s;
     const cells = [run.id, run.scenario, run.seed ?? '', run.operator, run.status,
                    placed, `${Number(simTime).toFixed(1)} s`];
     for (const value of cells) {

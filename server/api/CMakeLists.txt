@@ -1,6 +1,7 @@
 # evb_server: the run manager and the REST/SSE API on cpp-httplib.
 add_library(evb_server STATIC
   run_manager.cpp
+  trial_recorder.cpp
   api_json.cpp
   api_routes.cpp
   api_images.cpp

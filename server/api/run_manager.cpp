@@ -144,17 +144,18 @@ std::string RunManager::create(RunConfig config) {
   try {
     // Building the world may take a while: done outside the lock so other requests go on.
     live_run = std::make_shared<LiveRun>(id, std::make_shared<Run>(id, config));
+    live_run->recorder = std::make_unique<TrialRecorder>(store_, id, 1);
   } catch (...) {
     store_.deleteRun(id);
     throw;
   }
   LiveRun* raw = live_run.get();
   live_run->listener = live_run->run->addEventListener([this, raw](const RunEvent& event) {
-    // On the run thread: queue and return.
+    // On the run thread: queue and return. A server run is the run's only trial, number 1.
     const std::uint64_t sequence = raw->hub.publish(event.type, event.sim_time_s, event.json);
     std::lock_guard lock(queue_mutex_);
     queue_.push_back(
-        QueuedEvent{raw->id, StoredEvent{sequence, 0, event.sim_time_s, event.type, event.json}});
+        QueuedEvent{raw->id, StoredEvent{sequence, 1, event.sim_time_s, event.type, event.json}});
   });
   {
     std::lock_guard lock(mutex_);
@@ -207,45 +208,14 @@ void RunManager::flushEvents() {
   }
   if (batch.empty()) return;
   std::map<std::string, std::vector<StoredEvent>> by_run;
-  for (QueuedEvent& queued : batch) {
-    if (queued.event.type == "part") {
-      // A part's final outcome: recorded at once, so a killed process keeps every finished part.
-      const json payload = json::parse(queued.event.json, nullptr, false);
-      if (payload.is_object()) {
-        StoredPart part;
-        part.part_id = payload.value("id", "");
-        part.part_class = payload.value("class", "");
-        part.outcome = payload.value("outcome", "");
-        part.attempts = payload.value("attempts", 0);
-        part.time_s = payload.value("time_s", 0.0);
-        if (!part.part_id.empty()) store_.recordPart(queued.run_id, part);
-      }
-    }
-    by_run[queued.run_id].push_back(std::move(queued.event));
-  }
+  for (QueuedEvent& queued : batch) by_run[queued.run_id].push_back(std::move(queued.event));
   for (const auto& [run_id, events] : by_run) store_.appendEvents(run_id, events);
 }
 
 void RunManager::refresh(LiveRun& live_run) {
   std::shared_ptr<const RunSnapshot> snapshot = live_run.run->snapshot();
   if (!snapshot) return;
-  const std::string status = toString(snapshot->status);
-  if (status != live_run.stored_status || snapshot->parts_placed != live_run.stored_parts_placed ||
-      snapshot->sim_time_s >= live_run.stored_sim_time_s + 1.0) {
-    store_.updateProgress(live_run.id, status, snapshot->sim_time_s, snapshot->wall_time_s,
-                          snapshot->parts_placed, snapshot->parts_total);
-    live_run.stored_status = status;
-    live_run.stored_parts_placed = snapshot->parts_placed;
-    live_run.stored_sim_time_s = snapshot->sim_time_s;
-  }
-  // A part that reached its own bin is recorded at once (the report's row replaces it at the end),
-  // so a killed server keeps every part placed so far.
-  for (const RunSnapshot::Part& part : snapshot->parts) {
-    if (part.where.rfind("in_own_bin", 0) == 0 && live_run.recorded_parts.insert(part.id).second) {
-      store_.recordPart(live_run.id,
-                        StoredPart{0, part.id, part.part_class, "placed", 0, snapshot->sim_time_s});
-    }
-  }
+  live_run.recorder->observe(*snapshot);
   if (!isActive(snapshot->status)) finalize(live_run);
 }
 
@@ -261,9 +231,7 @@ void RunManager::finalize(LiveRun& live_run) {
     report = live_run.run->reportJson();
     json doc = json::parse(report);
     if (doc.contains("trials") && doc["trials"].is_array()) {
-      for (std::size_t i = 0; i < doc["trials"].size(); ++i) {
-        store_.recordTrial(live_run.id, static_cast<int>(i), doc["trials"][i].dump());
-      }
+      for (const json& trial : doc["trials"]) live_run.recorder->finish(trial.dump());
     }
     if (!doc.contains("summary")) report = summarizeReport(report);
   } catch (const std::exception& error) {

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "server/api/trial_recorder.h"
 #include "server/mission/run.h"
 #include "server/store/results_store.h"
 
@@ -64,10 +65,7 @@ struct LiveRun {
 
   // Bookkeeping of the manager's housekeeping thread.
   std::atomic<bool> finalized{false};
-  std::string stored_status;
-  double stored_sim_time_s = -1.0;
-  int stored_parts_placed = -1;
-  std::set<std::string> recorded_parts;
+  std::unique_ptr<TrialRecorder> recorder;  // a server run is one trial
 
  private:
   mutable std::mutex mutex_;

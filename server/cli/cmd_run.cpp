@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "server/api/trial_recorder.h"
 #include "server/cli/commands.h"
 #include "server/mission/mission_report.h"
 #include "server/mission/run.h"
@@ -96,6 +97,7 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
     }
     EventBuffer buffer;
     const int listener = run->addEventListener([&buffer](const RunEvent& e) { buffer.push(e); });
+    TrialRecorder recorder(store, run_id, trial + 1);
     run->start();
     std::fprintf(stderr, "trial %d/%d (seed %llu) started\n", trial + 1, options.trials,
                  static_cast<unsigned long long>(config.seed));
@@ -106,9 +108,7 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
                                      snapshot->status == RunStatus::kFailed);
       flushEvents(store, run_id, trial + 1, buffer, event_sequence);
       if (snapshot) {
-        store.updateProgress(run_id, done ? "running" : toString(snapshot->status),
-                             snapshot->sim_time_s, snapshot->wall_time_s, snapshot->parts_placed,
-                             snapshot->parts_total);
+        recorder.observe(*snapshot);
         if (terminal) {
           std::fprintf(stderr, "\r  placed %2d/%2d  sim %7.1f s  wall %6.1f s  rtf %5.1f  %-40.40s",
                        snapshot->parts_placed, snapshot->parts_total, snapshot->sim_time_s,
@@ -125,14 +125,9 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
     if (terminal) std::fprintf(stderr, "\n");
     const auto snapshot = run->snapshot();
     TrialResult result = run->trialResult();
-    for (const PartResult& part : result.parts) {
-      store.recordPart(
-          run_id, {trial + 1, part.id, part.part_class, part.outcome, part.attempts, part.time_s});
-    }
     MissionReport one = report;
     one.trials = {result};
-    const nlohmann::json trial_json = nlohmann::json::parse(toJson(one))["trials"][0];
-    store.recordTrial(run_id, trial + 1, trial_json.dump());
+    recorder.finish(nlohmann::json::parse(toJson(one))["trials"][0].dump());
     int placed = 0;
     for (const auto& [name, cls] : result.classes) placed += cls.placed;
     std::fprintf(stderr, "trial %d: %d/%zu parts placed, sim %.1f min, wall %.1f s%s%s\n",

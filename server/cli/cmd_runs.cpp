@@ -72,11 +72,12 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& act
       std::printf("%-5s %-12s %-9s %-6s %-11s %6s %-9s %14s  %s\n", "id", "scenario", "seeds", "op",
                   "status", "trials", "placed", "sim time/trial", "created");
       for (const StoredRun& run : runs) {
-        // Totals over the recorded trials; a run with none recorded yet shows its current one.
-        const bool recorded = run.trials > 0;
+        // Totals over every part recorded (ended trials and an interrupted one, as `runs show`
+        // counts them); a run with no part recorded yet shows its current progress.
+        const bool recorded = run.trials_total > 0;
         const int placed = recorded ? run.trials_placed : run.parts_placed;
         const int total = recorded ? run.trials_total : run.parts_total;
-        const double sim_s = recorded ? run.trials_sim_time_s_mean : run.sim_time_s;
+        const double sim_s = run.trials > 0 ? run.trials_sim_time_s_mean : run.sim_time_s;
         const std::string fraction = std::to_string(placed) + "/" + std::to_string(total);
         std::printf("%-5s %-12s %-9s %-6s %-11s %6d %-9s %13.1fs  %s\n", run.id.c_str(),
                     run.record.scenario.c_str(), seedsText(run.record.seeds).c_str(),

@@ -4,6 +4,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
@@ -173,11 +174,10 @@ struct ResultsStore::Impl {
       "created_at, "
       "finished_at, sim_time_s, wall_time_s, parts_placed, parts_total, failure, "
       "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id), "
-      // Totals over the run's recorded trials, for runs of several trials.
-      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND p.outcome = 'placed' AND "
-      "p.trial IN (SELECT trial FROM trials t WHERE t.run_id = runs.id)), "
-      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND "
-      "p.trial IN (SELECT trial FROM trials t WHERE t.run_id = runs.id)), "
+      // Totals over every part recorded: the ended trials and the one going on or interrupted,
+      // the same parts the report rebuilt by runReport counts.
+      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND p.outcome = 'placed'), "
+      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id), "
       "(SELECT AVG(t.sim_time_s) FROM trials t WHERE t.run_id = runs.id)";
 
   static StoredRun readRun(const Statement& s) {
@@ -449,9 +449,9 @@ std::optional<std::string> ResultsStore::runReport(const std::string& run_id) co
   for (const auto& [trial, parts] : parts_by_trial) {
     if (!trials.contains(trial)) {
       json entry;
-      entry["seed"] = trial < static_cast<int>(info->record.seeds.size())
-                          ? info->record.seeds[static_cast<std::size_t>(trial)]
-                          : 0;
+      // Trials are numbered from 1; stores of older versions numbered a server run's trial 0.
+      const std::size_t seed_index = trial > 0 ? static_cast<std::size_t>(trial - 1) : 0;
+      entry["seed"] = seed_index < info->record.seeds.size() ? info->record.seeds[seed_index] : 0;
       entry["sim_time_s"] = info->sim_time_s;
       entry["wall_time_s"] = info->wall_time_s;
       entry["operator_time_s"] = 0.0;
@@ -521,16 +521,24 @@ std::string summarizeReport(const std::string& report_json) {
   };
   std::map<std::string, ClassFigures> classes;
   const json trials = report.value("trials", json::array());
+  // A trial cut short (rebuilt by the store) counts its parts, but its times would pull the means
+  // down: they are left out, unless no trial ended.
+  const bool any_ended = std::any_of(trials.begin(), trials.end(), [](const json& trial) {
+    return !trial.value("partial", false);
+  });
   for (const json& trial : trials) {
-    ++trial_count;
-    sim_time_sum += trial.value("sim_time_s", 0.0);
+    const bool timed = !any_ended || !trial.value("partial", false);
+    if (timed) {
+      ++trial_count;
+      sim_time_sum += trial.value("sim_time_s", 0.0);
+    }
     // Bound to a local: items() of a temporary would dangle inside the loop.
     const json trial_classes = trial.value("classes", json::object());
     for (const auto& [name, figures] : trial_classes.items()) {
       ClassFigures& c = classes[name];
       c.placed += figures.value("placed", 0);
       c.total += figures.value("total", 0);
-      c.times.push_back(figures.value("time_s", 0.0));
+      if (timed) c.times.push_back(figures.value("time_s", 0.0));
       placed += figures.value("placed", 0);
       total += figures.value("total", 0);
     }

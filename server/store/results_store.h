@@ -39,7 +39,8 @@ struct StoredRun {
   int parts_total = 0;
   int trials = 0;       // trials recorded so far
   std::string failure;  // why it failed, when status is failed
-  // Over the recorded trials (parts_placed / parts_total and sim_time_s are the latest trial's).
+  // Over every part recorded: the ended trials and one going on or interrupted (parts_placed /
+  // parts_total and sim_time_s are the latest trial's); the sim time mean is the ended trials'.
   int trials_placed = 0;
   int trials_total = 0;
   double trials_sim_time_s_mean = 0.0;

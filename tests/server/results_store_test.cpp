@@ -277,5 +277,40 @@ TEST(ResultsStore, AStoreWrittenBeforePartsHadReasonsOpensAndKeepsItsParts) {
   EXPECT_TRUE(found);
 }
 
+TEST(ResultsStore, AnInterruptedTrialCountsItsPartsInTheListAndTheReportButNotItsTimes) {
+  ResultsStore store(":memory:");
+  RunRecord three = record("mini", 7);
+  three.seeds = {7, 8, 9};
+  const std::string id = store.beginRun(three);
+  const json ended = {
+      {"seed", 7},
+      {"sim_time_s", 200.0},
+      {"classes", {{"l_bracket", {{"placed", 2}, {"total", 2}, {"time_s", 90.0}}}}},
+      {"parts",
+       {{{"id", "l_bracket_1"}, {"class", "l_bracket"}, {"outcome", "placed"}, {"time_s", 40.0}},
+        {{"id", "l_bracket_2"}, {"class", "l_bracket"}, {"outcome", "placed"}, {"time_s", 50.0}}}}};
+  store.recordTrial(id, 1, ended.dump());
+  // Trial 2 as a live recorder leaves it when its process dies: every part listed, one placed.
+  store.recordPart(id, {2, "l_bracket_1", "l_bracket", "unfinished"});
+  store.recordPart(id, {2, "l_bracket_2", "l_bracket", "unfinished"});
+  store.recordPart(id, {2, "l_bracket_1", "l_bracket", "placed"});
+  store.updateProgress(id, "running", 30.0, 2.0, 1, 2);
+
+  const std::optional<StoredRun> run = store.run(id);
+  ASSERT_TRUE(run);
+  EXPECT_EQ(run->trials, 1);
+  EXPECT_EQ(run->trials_placed, 3);
+  EXPECT_EQ(run->trials_total, 4);
+  const json report = json::parse(*store.runReport(id));
+  ASSERT_EQ(report["trials"].size(), 2u);
+  EXPECT_EQ(report["trials"][1]["seed"], 8);  // trial 2 ran the run's second seed
+  EXPECT_TRUE(report["trials"][1]["partial"].get<bool>());
+  EXPECT_EQ(report["summary"]["placed"], 3);
+  EXPECT_EQ(report["summary"]["total"], 4);
+  // The cut-short trial's 30 s and its zero part times stay out of the means.
+  EXPECT_DOUBLE_EQ(report["summary"]["sim_time_s_mean"].get<double>(), 200.0);
+  EXPECT_DOUBLE_EQ(report["summary"]["classes"]["l_bracket"]["time_s_mean"].get<double>(), 90.0);
+}
+
 }  // namespace
 }  // namespace evb::server
