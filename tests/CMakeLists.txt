@@ -1,7 +1,7 @@
 # GoogleTest suites mirroring the modules; each folder registers its tests with a ctest label.
 # Helper used by every suite: one executable per folder, tests discovered by gtest_discover_tests.
 function(evb_add_test_suite name label)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   evb_warnings(${name})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
@@ -9,9 +9,13 @@ function(evb_add_test_suite name label)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  # SERIAL: the suite's tests run alone (they measure latency or need the cores).
+  if(ARG_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-    PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS ${label} TIMEOUT ${ARG_TIMEOUT} ${serial}
     DISCOVERY_TIMEOUT 60)
 endfunction()
 

@@ -21,7 +21,7 @@ struct HttpServerOptions {
   // connections come, up to this many, and ends the extra ones after 10 s idle.
   int max_threads = 256;
   int max_event_streams_per_client = 8;  // per client address; one more is 429 too_many_streams
-  int max_event_streams = 64;            // in all
+  int max_event_streams = 160;           // in all (a lecture hall watching one run)
   int read_timeout_s = 5;        // a request (line, headers, body) that stalls this long ends
   int keep_alive_timeout_s = 3;  // an idle keep-alive connection ends after this
 };

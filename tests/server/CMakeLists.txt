@@ -9,3 +9,8 @@ evb_add_test_suite(evb_server_api_tests unit
 evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
   SOURCES http_run_test.cpp
   LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
+# 100 event streams and 20 API clients against one server; alone, so that the health latency it
+# measures is the server's, not the neighbouring tests'.
+evb_add_test_suite(evb_server_load_tests e2e TIMEOUT 120 SERIAL
+  SOURCES load_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json)

@@ -22,8 +22,8 @@
 #include <thread>
 
 #include "server/api/http_server.h"
-#include "server/store/results_store.h"
 #include "server/api/run_manager.h"
+#include "server/store/results_store.h"
 // After Eigen (via run.h): httplib pulls in <resolv.h>, whose `_res` macro breaks Eigen.
 #include <httplib.h>
 
@@ -117,9 +117,22 @@ inline json bodyOf(const httplib::Result& result) {
 /// most `timeout_s`, so a server that does not answer fails the test instead of hanging it.
 class RawConnection {
  public:
-  RawConnection(int port, double timeout_s = 3.0) {
+  /// `source` is the loopback address to connect from ("127.0.0.1" unless given), so that a test
+  /// can be many clients (the server counts event streams per client address).
+  RawConnection(int port, double timeout_s = 3.0, const char* source = nullptr) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     if (fd_ < 0) return;
+    if (source != nullptr) {
+      sockaddr_in local{};
+      local.sin_family = AF_INET;
+      inet_pton(AF_INET, source, &local.sin_addr);
+      if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local), sizeof(local)) != 0) {
+        error_ = errno;
+        ::close(fd_);
+        fd_ = -1;
+        return;
+      }
+    }
     // connect() waits up to SO_SNDTIMEO: 5 s, as a full accept queue drops SYNs for a while.
     setTimeout(SO_SNDTIMEO, 5.0);
     sockaddr_in address{};
