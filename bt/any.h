@@ -57,7 +57,9 @@ class Any {
   template <typename T>
   bool tryCast(T& out, std::string* error = nullptr) const;
 
-  /// Text form: "true", "42", "0.5", the string itself, or "<type>" for other types.
+  /// Text form, as BehaviorTree.CPP writes a value into a string: "42", "0.500000" (doubles
+  /// with six decimals, "inf", "nan"), "1"/"0" for a bool, the string itself, or "<type>" for
+  /// other types.
   std::string toString() const;
 
   const std::string* stringPtr() const { return std::get_if<std::string>(&value_); }
@@ -131,8 +133,12 @@ T Any::cast() const {
     switch (kind()) {
       case Kind::kBool:
         return std::get<bool>(value_);
-      case Kind::kInt:
-        return std::get<std::int64_t>(value_) != 0;
+      case Kind::kInt: {
+        // As BehaviorTree.CPP: only 0 and 1 are bools, 3 is not "true".
+        const std::int64_t v = std::get<std::int64_t>(value_);
+        if (v != 0 && v != 1) throwBadCast("bool (only the integers 0 and 1 are bools)");
+        return v == 1;
+      }
       case Kind::kDouble:
         return std::get<double>(value_) != 0.0;
       case Kind::kString:

@@ -232,11 +232,12 @@ std::string Any::toString() const {
     case Kind::kEmpty:
       return "";
     case Kind::kBool:
-      return std::get<bool>(value_) ? "true" : "false";
+      return std::get<bool>(value_) ? "1" : "0";
     case Kind::kInt:
       return std::to_string(std::get<std::int64_t>(value_));
     case Kind::kDouble:
-      return detail::formatDouble(std::get<double>(value_));
+      // std::to_string's fixed six decimals, what BehaviorTree.CPP's Any gives.
+      return std::to_string(std::get<double>(value_));
     case Kind::kString:
       return std::get<std::string>(value_);
     case Kind::kOther:

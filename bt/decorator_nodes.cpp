@@ -326,7 +326,7 @@ class PreconditionNode : public DecoratorNode {
     const NodeStatus otherwise = requiredInput<NodeStatus>(*this, 1);
     // The condition is checked only until the child starts running.
     if (!child_running_) {
-      child_running_ = script_.evaluate(*config().blackboard, enums()).cast<bool>();
+      child_running_ = Script::truth(script_.evaluate(*config().blackboard, enums()));
     }
     if (!child_running_) return otherwise;
     const NodeStatus s = child_->executeTick();

@@ -49,6 +49,38 @@ std::string readTreeFile(const std::string& path, std::string& text) {
   return "";
 }
 
+void loadSubtreeModels(const tinyxml2::XMLElement* model, const std::string& file, LoadedText& out,
+                       std::vector<Diagnostic>& diagnostics) {
+  for (const tinyxml2::XMLElement* sub = model->FirstChildElement("SubTree"); sub != nullptr;
+       sub = sub->NextSiblingElement("SubTree")) {
+    const char* id = sub->Attribute("ID");
+    if (id == nullptr) {
+      diagnostics.push_back(
+          {file, sub->GetLineNum(), "<TreeNodesModel>", "a <SubTree> model needs an ID attribute"});
+      continue;
+    }
+    std::vector<factory_impl::SubtreeModelPort>& ports = out.subtree_models[id];
+    for (const tinyxml2::XMLElement* p = sub->FirstChildElement(); p != nullptr;
+         p = p->NextSiblingElement()) {
+      const std::string_view tag = p->Name();
+      if (tag != "input_port" && tag != "output_port" && tag != "inout_port") continue;
+      const char* name = p->Attribute("name");
+      if (name == nullptr) {
+        diagnostics.push_back({file, p->GetLineNum(), std::string("SubTree model '") + id + "'",
+                               "<" + std::string(tag) + "> needs a name attribute"});
+        continue;
+      }
+      factory_impl::SubtreeModelPort port;
+      port.name = name;
+      if (const char* value = p->Attribute("default")) {
+        port.has_default = true;
+        port.default_text = value;
+      }
+      ports.push_back(std::move(port));
+    }
+  }
+}
+
 std::string readFile(const std::string& path) {
   std::string text;
   const std::string problem = readTreeFile(path, text);
@@ -115,7 +147,9 @@ void Factory::Impl::load(const std::string& text, const std::string& file, Loade
       out.definitions[id] = TreeDefinition{id, file, doc, el};
       out.order.emplace_back(id);
     } else if (tag == "TreeNodesModel") {
-      continue;  // models are for editors; our nodes are known from the registry
+      // Our nodes are known from the registry; only the ports of subtrees matter here (their
+      // defaults and which are mandatory, as BehaviorTree.CPP reads them).
+      loadSubtreeModels(el, file, out, diagnostics);
     } else if (tag == "include") {
       const char* path = el->Attribute("path");
       if (path == nullptr) {
@@ -143,6 +177,7 @@ void Factory::Impl::load(const std::string& text, const std::string& file, Loade
           out.order.push_back(id);
         }
       }
+      for (auto& [id, ports] : sub.subtree_models) out.subtree_models.emplace(id, ports);
     } else {
       diagnostics.push_back({file, el->GetLineNum(), "",
                              "unexpected element <" + std::string(tag) +
@@ -216,6 +251,7 @@ std::string Factory::registerBehaviorTreeFromText(const std::string& xml,
   impl_->load(xml, file_name, loaded, diagnostics, 0);
   if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
   for (auto& [id, def] : loaded.definitions) impl_->trees[id] = def;
+  for (auto& [id, ports] : loaded.subtree_models) impl_->subtree_models[id] = ports;
   return loaded.main_tree;
 }
 
@@ -225,10 +261,13 @@ std::vector<std::string> Factory::registeredBehaviorTrees() const {
   return out;
 }
 
-void Factory::clearRegisteredBehaviorTrees() { impl_->trees.clear(); }
+void Factory::clearRegisteredBehaviorTrees() {
+  impl_->trees.clear();
+  impl_->subtree_models.clear();
+}
 
 Tree Factory::createTree(const std::string& tree_id, Blackboard::Ptr blackboard) {
-  return impl_->build(impl_->trees, tree_id, std::move(blackboard));
+  return impl_->build(impl_->trees, impl_->subtree_models, tree_id, std::move(blackboard));
 }
 
 namespace {
@@ -260,9 +299,11 @@ Tree Factory::createTreeFromText(const std::string& xml, Blackboard::Ptr blackbo
   if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
   DefinitionMap all = impl_->trees;
   for (auto& [id, def] : loaded.definitions) all[id] = def;
+  factory_impl::SubtreeModelMap models = impl_->subtree_models;
+  for (auto& [id, ports] : loaded.subtree_models) models[id] = ports;
   const std::string main = chooseMain(loaded, file_name, diagnostics, all);
   if (!diagnostics.empty()) throw BtError(std::move(diagnostics));
-  return impl_->build(all, main, std::move(blackboard));
+  return impl_->build(all, models, main, std::move(blackboard));
 }
 
 Tree Factory::createTreeFromFile(const std::string& path, Blackboard::Ptr blackboard) {
@@ -277,17 +318,19 @@ std::vector<Diagnostic> Factory::validateText(const std::string& xml, const std:
   if (!diagnostics.empty()) return diagnostics;
   DefinitionMap all = impl_->trees;
   for (auto& [id, def] : loaded.definitions) all[id] = def;
+  factory_impl::SubtreeModelMap models = impl_->subtree_models;
+  for (auto& [id, ports] : loaded.subtree_models) models[id] = ports;
   const std::string main = chooseMain(loaded, file_name, diagnostics, all);
   if (!diagnostics.empty()) return diagnostics;
   try {
-    Tree tree = impl_->build(all, main, nullptr);
+    Tree tree = impl_->build(all, models, main, nullptr);
     // Every definition must build, not only those the main tree reaches.
     for (const std::string& id : loaded.order) {
       bool reached = false;
       for (const SubtreeInstance& s : tree.subtrees()) reached = reached || s.tree_id == id;
       if (!reached) {
         try {
-          impl_->build(all, id, nullptr);
+          impl_->build(all, models, id, nullptr);
         } catch (const BtError& e) {
           for (const Diagnostic& d : e.diagnostics()) diagnostics.push_back(d);
         }

@@ -59,8 +59,8 @@ class ScriptConditionNode : public ConditionNode {
 
  protected:
   NodeStatus tick() override {
-    return script_.evaluate(*config().blackboard, enums()).cast<bool>() ? NodeStatus::kSuccess
-                                                                        : NodeStatus::kFailure;
+    return Script::truth(script_.evaluate(*config().blackboard, enums())) ? NodeStatus::kSuccess
+                                                                          : NodeStatus::kFailure;
   }
 
  private:

@@ -53,7 +53,7 @@ NodeStatus TreeNode::executeTickWithConditions() {
     const Script& script = c.pre[static_cast<std::size_t>(i)];
     if (!script.valid()) continue;
     if (status_ == NodeStatus::kIdle || status_ == NodeStatus::kSkipped) {
-      const bool value = script.evaluate(bb, ctx_->enums).cast<bool>();
+      const bool value = Script::truth(script.evaluate(bb, ctx_->enums));
       if (value) {
         if (i == NodeConditions::kFailureIf) {
           status = NodeStatus::kFailure;
@@ -70,7 +70,7 @@ NodeStatus TreeNode::executeTickWithConditions() {
         decided = true;
       }
     } else if (status_ == NodeStatus::kRunning && i == NodeConditions::kWhileTrue) {
-      if (!script.evaluate(bb, ctx_->enums).cast<bool>()) {
+      if (!Script::truth(script.evaluate(bb, ctx_->enums))) {
         haltNode();
         status = NodeStatus::kSkipped;
         decided = true;

@@ -17,12 +17,13 @@ namespace evb::bt {
 using EnumTable =
     std::unordered_map<std::string, std::int64_t, detail::StringHash, std::equal_to<>>;
 
-/// A parsed script: statements separated by ';'. Supports `:=` (create), `=` (assign existing),
-/// `+= -= *= /=`, `+ - * /`, `..` (concatenation), `& | ^ ~`, `== != < <= > >=`, `&& || !`,
-/// `?:`, parentheses, numbers, 'strings' (or "strings"), true/false, blackboard keys (also
-/// '@key' for the root blackboard) and scripting enums. Arithmetic yields doubles and
-/// comparisons 1.0/0.0, as in BehaviorTree.CPP. Parsing is done once; evaluating a numeric
-/// script does not allocate.
+/// A parsed script: statements separated by ';' (optional, as in BehaviorTree.CPP). Supports
+/// `:=` (create), `=` (assign existing), `+= -= *= /=`, `+ - * /`, `..` (concatenation),
+/// `& | ^ ~`, `== != < <= > >=`, `&& || !`, `?:`, parentheses, numbers, 'strings' (or
+/// "strings"), true/false, blackboard keys (also '@key' for the root blackboard) and scripting
+/// enums. Values follow BehaviorTree.CPP 4.10: integer literals are integers; arithmetic,
+/// negation, true/false and comparisons yield doubles. Parsing is done once; evaluating a
+/// numeric script does not allocate.
 class Script {
  public:
   /// Deepest nesting a script may have: each parenthesis, unary operator (- ! ~), branch of ?:
@@ -37,6 +38,10 @@ class Script {
   /// Value of the last statement; throws BtError on a runtime error (unknown key, bad types).
   Any evaluate(Blackboard& blackboard, const EnumTable* enums = nullptr) const;
   bool valid() const { return root_ != nullptr; }
+  /// A script value as a condition (ScriptCondition, Precondition, _skipIf & co., && and ||),
+  /// by BehaviorTree.CPP's rule: a double is true unless 0, an integer must be 0 or 1, a text
+  /// is not a bool. Throws BtError for the others.
+  static bool truth(const Any& value);
   const std::string& code() const { return code_; }
 
   struct Expr;

@@ -61,10 +61,9 @@ class Parser {
         ++pos_;
         continue;
       }
+      // As BehaviorTree.CPP, the ';' between statements is optional: "a := 1 b := 2" is two
+      // statements, and so is 'it''s' (two strings, the script's value being 's').
       statements->list.push_back(parseStatement());
-      if (peek().type != Tok::kEnd && peek().type != Tok::kSemicolon) {
-        fail(peek(), "expected ';' or the end of the script");
-      }
     }
     if (statements->list.empty()) fail(peek(), "the script is empty");
     if (statements->list.size() == 1) return statements->list.front();
@@ -265,26 +264,27 @@ class Parser {
     auto t = std::make_shared<Ternary>();
     t->cond = cond;
     const Nesting nesting(*this);
-    t->then_expr = parseTernary();
+    t->then_expr = parseStatement();  // as BehaviorTree.CPP, `c ? x := 1 : 2` assigns
     if (peek().type != Tok::kColon) fail(peek(), "expected ':' of the ?: operator");
     ++pos_;
     t->else_expr = parseTernary();
     return t;
   }
 
-  // Precedence levels, lowest first: || ; && ; comparisons ; .. ; | ^ ; & ; + - ; * /
+  // Precedence levels, lowest first, as BehaviorTree.CPP's: || ; && ; comparisons ; | ^ ; & ;
+  // + - .. ; * /  ('..' binds like '+', so 'a' .. 1 + 2 is ('a' .. 1) + 2, an error).
   struct BinOp {
     const char* text;
     Op op;
     int level;
   };
   static constexpr BinOp kBinOps[] = {
-      {"||", Op::kOr, 0},    {"&&", Op::kAnd, 1},   {"..", Op::kConcat, 3}, {"|", Op::kBitOr, 4},
-      {"^", Op::kBitXor, 4}, {"&", Op::kBitAnd, 5}, {"+", Op::kAdd, 6},     {"-", Op::kSub, 6},
-      {"*", Op::kMul, 7},    {"/", Op::kDiv, 7},
+      {"||", Op::kOr, 0},    {"&&", Op::kAnd, 1}, {"|", Op::kBitOr, 3}, {"^", Op::kBitXor, 3},
+      {"&", Op::kBitAnd, 4}, {"+", Op::kAdd, 5},  {"-", Op::kSub, 5},   {"..", Op::kConcat, 5},
+      {"*", Op::kMul, 6},    {"/", Op::kDiv, 6},
   };
   static constexpr int kComparisonLevel = 2;
-  static constexpr int kMaxLevel = 7;
+  static constexpr int kMaxLevel = 6;
 
   const BinOp* currentBinOp(int level) const {
     if (peek().type != Tok::kOp) return nullptr;
@@ -347,14 +347,12 @@ class Parser {
       const Nesting nesting(*this);
       ++pos_;
       ExprPtr operand = parseUnary();
-      // Fold "-5" into a literal, keeping integers integers.
+      // Fold "-5" into a literal. Negation yields a double, as in BehaviorTree.CPP: "-1" is the
+      // double -1.0, so an entry created by "q := -1" takes 2.5 later.
       if (op == Op::kNeg) {
         if (const auto* lit = dynamic_cast<const Literal*>(operand.get())) {
-          if (lit->value.kind() == Any::Kind::kInt) {
-            return std::make_shared<Literal>(Any(-lit->value.cast<std::int64_t>()));
-          }
-          if (lit->value.kind() == Any::Kind::kDouble) {
-            return std::make_shared<Literal>(Any(-lit->value.cast<double>()));
+          if (lit->value.kind() == Any::Kind::kInt || lit->value.kind() == Any::Kind::kDouble) {
+            return std::make_shared<Literal>(Any(-lit->value.numberOrThrow()));
           }
         }
       }
@@ -372,13 +370,14 @@ class Parser {
         return std::make_shared<Literal>(t.value);
       case Tok::kName:
         ++pos_;
-        if (t.text == "true") return std::make_shared<Literal>(Any(true));
-        if (t.text == "false") return std::make_shared<Literal>(Any(false));
+        // BehaviorTree.CPP's scripts have no boolean type: true and false are 1.0 and 0.0.
+        if (t.text == "true") return std::make_shared<Literal>(Any(1.0));
+        if (t.text == "false") return std::make_shared<Literal>(Any(0.0));
         return std::make_shared<Name>(t.text);
       case Tok::kLParen: {
         const Nesting nesting(*this);
         ++pos_;
-        ExprPtr e = parseTernary();
+        ExprPtr e = parseStatement();  // an assignment too: (x := 2) * 3
         if (peek().type != Tok::kRParen) fail(peek(), "expected ')'");
         ++pos_;
         return e;

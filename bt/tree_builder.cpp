@@ -3,6 +3,7 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -22,6 +23,7 @@ namespace evb::bt {
 namespace {
 
 using factory_impl::DefinitionMap;
+using factory_impl::SubtreeModelMap;
 using factory_impl::TreeDefinition;
 
 bool isConditionAttribute(std::string_view name, int& pre, int& post) {
@@ -39,12 +41,31 @@ bool isIgnoredAttribute(std::string_view name) {
   return name == "_description" || name == "_uid" || name == "_fullpath";
 }
 
+// The value of a literal SubTree port, typed as BehaviorTree.CPP 4.10 types it: a whole text
+// integer ("42", "-7") is an integer, a whole number otherwise ("3.14", "1e3", "inf") a double,
+// anything else ("1;2;3", "+5", "0x10", "") a string; so scripts inside can do arithmetic on it.
+Any subtreeLiteral(const std::string& text) {
+  if (text.empty()) return Any(text);
+  const char* begin = text.data();
+  const char* end = begin + text.size();
+  if (text.find_first_of(".eE") == std::string::npos) {
+    std::int64_t integer = 0;
+    const auto [ptr, ec] = std::from_chars(begin, end, integer);
+    if (ec == std::errc() && ptr == end) return Any(integer);
+  }
+  double number = 0.0;
+  const auto [ptr, ec] = std::from_chars(begin, end, number);
+  if (ec == std::errc() && ptr == end) return Any(number);
+  return Any(text);
+}
+
 // Builds one tree: nodes in depth-first order, every problem recorded (building goes on with
 // the siblings of a broken node, so one pass reports every error).
 class Builder {
  public:
-  Builder(const Factory::Impl& impl, const DefinitionMap& definitions, Tree& tree)
-      : impl_(impl), definitions_(definitions), tree_(tree) {}
+  Builder(const Factory::Impl& impl, const DefinitionMap& definitions,
+          const SubtreeModelMap& models, Tree& tree)
+      : impl_(impl), definitions_(definitions), models_(models), tree_(tree) {}
 
   std::vector<Diagnostic> diagnostics;
 
@@ -289,6 +310,22 @@ class Builder {
       if (const int index = node->portIndex("_autoremap"); index >= 0) {
         autoremap = node->getInputAt<bool>(static_cast<std::size_t>(index)).value_or(false);
       }
+      // Ports of the subtree's <TreeNodesModel> that this use does not remap take their default
+      // (a mandatory one, without default, is an error); with _autoremap the model is not used.
+      if (const auto model = models_.find(subtree_id); model != models_.end() && !autoremap) {
+        for (const factory_impl::SubtreeModelPort& port : model->second) {
+          const bool given = std::any_of(remaps.begin(), remaps.end(),
+                                         [&](const auto& r) { return r.first == port.name; });
+          if (given) continue;
+          if (!port.has_default) {
+            error(def, el, who,
+                  "the <TreeNodesModel> of SubTree '" + subtree_id + "' declares the port '" +
+                      port.name + "' without a default, and it is not remapped here");
+            continue;
+          }
+          remaps.emplace_back(port.name, port.default_text);
+        }
+      }
       Blackboard::Ptr child_bb = Blackboard::create(bb);
       for (const auto& [internal, external] : remaps) {
         std::string_view key;
@@ -297,8 +334,8 @@ class Builder {
         } else if (isBlackboardPointer(external, &key)) {
           child_bb->addSubtreeRemapping(internal, key);
         } else {
-          child_bb->set(internal,
-                        Any(external));  // a literal is written into the subtree's blackboard
+          // A literal is written into the subtree's own blackboard (never autoremapped).
+          child_bb->set(internal, subtreeLiteral(external));
         }
       }
       child_bb->enableAutoRemapping(autoremap);
@@ -330,7 +367,7 @@ class Builder {
   void checkOnly(const tinyxml2::XMLElement* el, const TreeDefinition& def,
                  const Blackboard::Ptr& bb, const std::string& prefix) {
     Tree scratch;
-    Builder inner(impl_, definitions_, scratch);
+    Builder inner(impl_, definitions_, models_, scratch);
     inner.stack_ = stack_;
     // A placeholder blackboard: entries created while checking must not leak into the tree.
     (void)bb;
@@ -388,18 +425,19 @@ class Builder {
 
   const Factory::Impl& impl_;
   const DefinitionMap& definitions_;
+  const SubtreeModelMap& models_;
   Tree& tree_;
   std::vector<std::string> stack_;
 };
 
 }  // namespace
 
-Tree Factory::Impl::build(const DefinitionMap& definitions, const std::string& main_id,
-                          Blackboard::Ptr blackboard) const {
+Tree Factory::Impl::build(const DefinitionMap& definitions, const SubtreeModelMap& subtree_models,
+                          const std::string& main_id, Blackboard::Ptr blackboard) const {
   Tree tree;
   tree.setEnums(std::make_shared<EnumTable>(*enums));
   if (!blackboard) blackboard = Blackboard::create();
-  Builder builder(*this, definitions, tree);
+  Builder builder(*this, definitions, subtree_models, tree);
   builder.buildMain(main_id, blackboard);
   if (!builder.diagnostics.empty()) throw BtError(std::move(builder.diagnostics));
   return tree;

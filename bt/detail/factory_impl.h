@@ -28,8 +28,18 @@ struct TreeDefinition {
 };
 using DefinitionMap = std::map<std::string, TreeDefinition, std::less<>>;
 
+/// A port of a <SubTree ID="..."> declared in <TreeNodesModel>: without a default it must be
+/// remapped by every use of the subtree (unless _autoremap), with one the default is used.
+struct SubtreeModelPort {
+  std::string name;
+  bool has_default = false;
+  std::string default_text;  // literal or "{key}"
+};
+using SubtreeModelMap = std::map<std::string, std::vector<SubtreeModelPort>, std::less<>>;
+
 struct LoadedText {
   DefinitionMap definitions;
+  SubtreeModelMap subtree_models;
   std::vector<std::string> order;  // IDs in file order
   std::string main_tree;
 };
@@ -43,12 +53,14 @@ struct Factory::Impl {
   };
   std::map<std::string, Registered, std::less<>> nodes;
   factory_impl::DefinitionMap trees;
+  factory_impl::SubtreeModelMap subtree_models;
   std::shared_ptr<EnumTable> enums = std::make_shared<EnumTable>();
 
   // Parses one v4 document; appends problems to `diagnostics`.
   void load(const std::string& text, const std::string& file, factory_impl::LoadedText& out,
             std::vector<Diagnostic>& diagnostics, int depth) const;
-  Tree build(const factory_impl::DefinitionMap& definitions, const std::string& main_id,
+  Tree build(const factory_impl::DefinitionMap& definitions,
+             const factory_impl::SubtreeModelMap& subtree_models, const std::string& main_id,
              Blackboard::Ptr blackboard) const;
 };
 

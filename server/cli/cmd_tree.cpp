@@ -1,5 +1,6 @@
 // `evbsort tree ...`: validate, print, model, benchmark and run BehaviorTree.CPP v4 trees.
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -31,8 +32,13 @@ nlohmann::json toJson(const bt::Any& value) {
       return value.cast<bool>();
     case bt::Any::Kind::kInt:
       return value.cast<std::int64_t>();
-    case bt::Any::Kind::kDouble:
-      return value.cast<double>();
+    case bt::Any::Kind::kDouble: {
+      // JSON has no infinity or NaN (nlohmann writes null): write the text that reads back as
+      // the double (docs/bt.md).
+      const double v = value.cast<double>();
+      if (std::isfinite(v)) return v;
+      return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    }
     case bt::Any::Kind::kString:
       return value.cast<std::string>();
     default:

@@ -1,7 +1,7 @@
 evb_add_test_suite(evb_bt_tests unit
   SOURCES controls_test.cpp decorators_test.cpp leaves_test.cpp script_test.cpp ports_test.cpp
-          xml_test.cpp observer_test.cpp run_test.cpp compat_test.cpp
-  LIBS evb_bt)
+          xml_test.cpp observer_test.cpp run_test.cpp compat_test.cpp conformance_test.cpp
+  LIBS evb_bt nlohmann_json::nlohmann_json)
 # Separate binary: it replaces the global operator new to count allocations.
 evb_add_test_suite(evb_bt_alloc_tests unit
   SOURCES no_alloc_test.cpp
@@ -36,9 +36,14 @@ if(TARGET evbsort)
            COMMAND evbsort tree run ${_hostile}/divide_int_by_zero.xml)
   set_tests_properties(bt_cli_run_divide_int_by_zero PROPERTIES
     PASS_REGULAR_EXPRESSION "can not assign inf to the integer entry 'a'")
+  # JSON has no infinity: `tree run --json` writes a non-finite double as text that reads back.
+  add_test(NAME bt_cli_run_json_writes_inf_as_text
+           COMMAND evbsort tree run --json ${CMAKE_CURRENT_SOURCE_DIR}/conformance/script_division_by_zero.xml)
+  set_tests_properties(bt_cli_run_json_writes_inf_as_text PROPERTIES
+    PASS_REGULAR_EXPRESSION "\"nz\": *\"-inf\".*\"z\": *\"inf\"|\"z\": *\"inf\".*\"nz\": *\"-inf\"")
   set(_hostile_tests
       bt_cli_validate_deep_parentheses bt_cli_run_deep_parentheses bt_cli_validate_deep_unary_minus
       bt_cli_run_deep_unary_minus bt_cli_validate_include_dev_zero bt_cli_run_include_dev_zero
-      bt_cli_run_repeat_forever bt_cli_run_divide_int_by_zero)
+      bt_cli_run_repeat_forever bt_cli_run_divide_int_by_zero bt_cli_run_json_writes_inf_as_text)
   set_tests_properties(${_hostile_tests} PROPERTIES LABELS unit TIMEOUT 30)
 endif()

@@ -165,3 +165,47 @@ TEST_F(PortsTest, TextWrittenIntoATypedEntryIsConverted) {
 
 }  // namespace
 }  // namespace evb::bt
+
+namespace evb::bt {
+namespace {
+
+TEST_F(PortsTest, SubTreeLiteralsKeepTheirNumericType) {
+  Tree t = factory->createTreeFromText(R"(<root BTCPP_format="4" main_tree_to_execute="Main">
+    <BehaviorTree ID="Main">
+      <SubTree ID="Types" i="42" d="3.14" e="1e3" s="hello" l="1;2;3" p="+5"/>
+    </BehaviorTree>
+    <BehaviorTree ID="Types"><AlwaysSuccess/></BehaviorTree></root>)");
+  const Blackboard::Ptr sub = t.subtrees()[1].blackboard;
+  EXPECT_EQ(sub->getEntry("i")->value.kind(), Any::Kind::kInt);
+  EXPECT_EQ(sub->getEntry("d")->value.kind(), Any::Kind::kDouble);
+  EXPECT_DOUBLE_EQ(*sub->get<double>("e"), 1000.0);
+  for (const char* text : {"s", "l", "p"}) {
+    EXPECT_EQ(sub->getEntry(text)->value.kind(), Any::Kind::kString) << text;
+  }
+}
+
+// The <TreeNodesModel> of a subtree may be in another registered document than its uses.
+TEST_F(PortsTest, SubTreeModelDefaultsAndMandatoryPortsFromAnotherDocument) {
+  factory->registerBehaviorTreeFromText(R"(<root BTCPP_format="4">
+    <TreeNodesModel><SubTree ID="Add">
+      <input_port name="a" default="40"/><input_port name="b"/>
+      <output_port name="sum" default="{total}"/>
+    </SubTree></TreeNodesModel>
+    <BehaviorTree ID="Add"><Script code="sum := a + b"/></BehaviorTree></root>)");
+  Tree t = make(R"(<SubTree ID="Add" b="2"/>)");
+  EXPECT_EQ(t.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_DOUBLE_EQ(*bb->get<double>("total"), 42.0);
+  try {
+    make(R"(<SubTree ID="Add"/>)");
+    FAIL() << "a mandatory model port that is not remapped must not load";
+  } catch (const BtError& e) {
+    EXPECT_NE(std::string(e.what()).find("'b' without a default"), std::string::npos) << e.what();
+  }
+  Tree autoremapped = make(R"(<Sequence><Script code="a := 1; b := 2"/>
+    <SubTree ID="Add" _autoremap="true"/></Sequence>)");  // the model is not used
+  EXPECT_EQ(autoremapped.tickOnce(), NodeStatus::kSuccess);
+  EXPECT_DOUBLE_EQ(*bb->get<double>("sum"), 3.0);
+}
+
+}  // namespace
+}  // namespace evb::bt

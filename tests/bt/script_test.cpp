@@ -61,6 +61,68 @@ TEST_F(ScriptTest, AssignmentsCreateUpdateAndKeepTheEntryType) {
   EXPECT_EQ(bb->get<std::string>("c"), "x3");
 }
 
+// As BehaviorTree.CPP 4.10: true/false and negation are doubles, so the entry they create takes
+// any number later; integer literals stay integers.
+TEST_F(ScriptTest, BooleansAndNegatedNumbersAreDoubles) {
+  run("t := true; t = 5; q := -1; q = 2.5; i := 7");
+  EXPECT_EQ(bb->getEntry("t")->value.kind(), Any::Kind::kDouble);
+  EXPECT_DOUBLE_EQ(*bb->get<double>("t"), 5.0);
+  EXPECT_DOUBLE_EQ(*bb->get<double>("q"), 2.5);
+  EXPECT_EQ(bb->getEntry("i")->value.kind(), Any::Kind::kInt);
+  EXPECT_EQ(run("false").kind(), Any::Kind::kDouble);
+}
+
+TEST_F(ScriptTest, NumbersInTextHaveSixDecimalsLikeStdToString) {
+  EXPECT_EQ(run("'v' .. 1.5").cast<std::string>(), "v1.500000");
+  EXPECT_EQ(run("'v' .. true").cast<std::string>(), "v1.000000");
+  EXPECT_EQ(run("'n' .. 42").cast<std::string>(), "n42");
+  bb->set("flag", true);  // a bool from C++ is 1 or 0, as BehaviorTree.CPP keeps it an integer
+  EXPECT_EQ(run("'f' .. flag").cast<std::string>(), "f1");
+  EXPECT_EQ(Any(13.0).cast<std::string>(), "13.000000");
+}
+
+TEST_F(ScriptTest, ConditionsAcceptDoublesAndTheIntegersZeroAndOneOnly) {
+  EXPECT_TRUE(Script::truth(Any(0.5)));
+  EXPECT_FALSE(Script::truth(Any(0.0)));
+  EXPECT_TRUE(Script::truth(Any(1)));
+  EXPECT_FALSE(Script::truth(Any(0)));
+  EXPECT_TRUE(Script::truth(Any(true)));
+  EXPECT_THROW(Script::truth(Any(3)), BtError);
+  EXPECT_THROW(Script::truth(Any("true")), BtError);
+  EXPECT_THROW(Script::truth(Any()), BtError);
+  EXPECT_THROW(run("x := 3; x && true"), BtError);
+  EXPECT_DOUBLE_EQ(run("!3").cast<double>(), 0.0);           // '!' takes any number
+  EXPECT_EQ(run("3 ? 'a' : 'b'").cast<std::string>(), "a");  // and so does '?:'
+}
+
+TEST_F(ScriptTest, SemicolonsBetweenStatementsAreOptional) {
+  EXPECT_DOUBLE_EQ(run("a := 1 b := a + 1 b").cast<double>(), 2.0);
+  // A quote always ends a text: two statements, 'it' into x and then the text 's'.
+  EXPECT_EQ(run("x := 'it''s'").cast<std::string>(), "s");
+  EXPECT_EQ(bb->get<std::string>("x"), "it");
+}
+
+TEST_F(ScriptTest, AssignmentsInParenthesesAndInTheThenBranch) {
+  EXPECT_DOUBLE_EQ(run("y := (x := 2) * 3").cast<double>(), 6.0);
+  EXPECT_EQ(bb->get<int>("x"), 2);
+  run("c := 1; c ? n := 5 : 0");
+  EXPECT_EQ(bb->get<int>("n"), 5);
+  EXPECT_THROW(Script::parse("c ? 1 : m := 2"), BtError);  // not in the else branch
+}
+
+TEST_F(ScriptTest, EqualityOfNumbersHasAFloatEpsilon) {
+  EXPECT_DOUBLE_EQ(run("0.1 + 0.2 == 0.3").cast<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(run("1.00000001 != 1").cast<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(run("1.00000001 > 1").cast<double>(), 1.0);  // order stays exact
+}
+
+TEST_F(ScriptTest, TextIntoANumberEntryBecomesADouble) {
+  run("n := 1; n = '7'");
+  EXPECT_EQ(bb->getEntry("n")->value.kind(), Any::Kind::kDouble);
+  EXPECT_DOUBLE_EQ(*bb->get<double>("n"), 7.0);
+  EXPECT_THROW(run("n = 'seven'"), BtError);
+}
+
 TEST_F(ScriptTest, PlainAssignmentNeedsAnExistingEntry) {
   try {
     run("missing = 1");
@@ -149,8 +211,9 @@ TEST_F(ScriptTest, NestingUpToTheLimitStillWorks) {
   EXPECT_DOUBLE_EQ(run(repeated("-", 256) + "3").cast<double>(), 3.0);
   EXPECT_FALSE(parseError(repeated("(", 257) + "1" + repeated(")", 257)).empty());
   // The deepest tree a script may have (every precedence level around each unary '-' and
-  // parenthesis: 2 levels each) still evaluates and is destroyed without trouble.
-  const std::string level = "1 || 1 && 1 == 1 .. 1 | 1 & 1 + 1 * -(";
+  // parenthesis: 2 levels each; '..' binds like '+') still evaluates and is destroyed without
+  // trouble.
+  const std::string level = "1 || 1 && 1 == 1 | 1 & 1 + 1 * -(";
   const std::string deepest = repeated(level, 128) + "1" + repeated(")", 128);
   const testing::ChildOutcome outcome = testing::runInChild(
       [&deepest, this] { return Script::parse(deepest).evaluate(*bb).cast<bool>(); });
@@ -169,7 +232,8 @@ TEST_F(ScriptTest, LongOperatorChainsDoNotRecurse) {
   });
   ASSERT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe();
   EXPECT_DOUBLE_EQ(run("10 - 2 - 3 * 2 / 4 + 1").cast<double>(), 7.5);  // still left-associative
-  EXPECT_EQ(run("1 .. 2 .. 'x'").cast<std::string>(), "12x");
+  EXPECT_EQ(run("'' .. 1 .. 2 .. 'x'").cast<std::string>(), "12x");
+  EXPECT_THROW(run("1 .. 2"), BtError);  // '..' needs a text on one side
 }
 
 // Hostile-input probe row 9: `a:=1; a:=a/0.0` stored -9223372036854775808 (infinity cast to an

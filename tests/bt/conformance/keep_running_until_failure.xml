@@ -1,0 +1,10 @@
+<?xml version="1.0"?>
+<!-- BehaviorTree.CPP 4.10 conformance: keep running until failure; its status and blackboard are in expectations.json -->
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Script code="n := 0"/>
+      <KeepRunningUntilFailure><ScriptCondition code="n += 1; n &lt; 3"/></KeepRunningUntilFailure>
+    </Sequence>
+  </BehaviorTree>
+</root>

@@ -1,0 +1,15 @@
+<?xml version="1.0"?>
+<!-- BehaviorTree.CPP 4.10 conformance: run once; its status and blackboard are in expectations.json -->
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Script code="n := 0"/>
+      <Repeat num_cycles="3">
+        <Sequence>
+          <RunOnce><Script code="n += 1"/></RunOnce>
+          <AlwaysSuccess/>
+        </Sequence>
+      </Repeat>
+    </Sequence>
+  </BehaviorTree>
+</root>

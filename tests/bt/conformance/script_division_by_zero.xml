@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<!-- BehaviorTree.CPP 4.10 conformance: script division by zero; its status and blackboard are in expectations.json -->
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Script code="z := 1 / 0; nz := -1 / 0"/>
+  </BehaviorTree>
+</root>

@@ -1,0 +1,10 @@
+<?xml version="1.0"?>
+<!-- BehaviorTree.CPP 4.10 conformance: skip if integer 3; its status and blackboard are in expectations.json -->
+<root BTCPP_format="4" main_tree_to_execute="Main">
+  <BehaviorTree ID="Main">
+    <Sequence>
+      <Script code="x := 3"/>
+      <AlwaysSuccess _skipIf="x"/>
+    </Sequence>
+  </BehaviorTree>
+</root>
