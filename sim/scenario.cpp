@@ -150,9 +150,22 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
                      : assets_dir_in;
   s.name = root.string("name");
   s.description = root.has("description") ? root.string("description") : "";
+  // A user's own layout (~/cell/my_layout.json) names its own tree beside it and the project's
+  // robot and catalogue: a relative path is looked up beside the scenario file first, then in the
+  // assets folder; an absolute path is taken as it is.
+  const fs::path scenario_dir = fs::absolute(fs::path(path)).parent_path();
   auto resolve = [&](const std::string& key) {
     JsonNode n = root.at(key);
-    fs::path p = fs::path(s.assets_dir) / n.string();
+    const fs::path given = n.string();
+    fs::path p = given.is_absolute() ? given : scenario_dir / given;
+    std::error_code ec;
+    if (!given.is_absolute() && !fs::exists(p, ec)) {
+      p = fs::path(s.assets_dir) / given;
+      if (!fs::exists(p, ec)) {
+        n.fail("file not found: '" + given.string() + "' is neither beside the scenario (in " +
+               scenario_dir.string() + ") nor in the assets folder (" + s.assets_dir + ")");
+      }
+    }
     // A directory, /dev/zero or a huge file would otherwise reach the readers (the behaviour tree
     // is read later, by the mission, which would read /dev/zero until memory runs out).
     if (std::string problem = detail::assetFileProblem(p); !problem.empty()) n.fail(problem);

@@ -119,8 +119,9 @@ struct ObstaclePolicy {
 struct Scenario {
   std::string name;  // "case_a"
   std::string description;
-  std::string source_path;   // the file it was loaded from
-  std::string assets_dir;    // the assets/ folder the relative paths below are resolved against
+  std::string source_path;  // the file it was loaded from
+  std::string
+      assets_dir;  // the project's assets/ folder, the second place relative paths are looked up
   std::string robot_file;    // absolute path of the robot JSON (assets/robot/kmr_iiwa.json)
   std::string catalog_file;  // absolute path of the part catalogue
   std::string tree_file;     // absolute path of the BT XML (assets/trees/...)
@@ -150,8 +151,10 @@ struct Scenario {
 };
 
 /// Loads and validates a scenario file. The catalogue and robot JSON it names are loaded too (to
-/// check part footprints); every problem is a ScenarioError with the JSON path. `assets_dir` empty
-/// means the parent of the scenario file's folder (assets/scenarios/x.json -> assets/).
+/// check part footprints); every problem is a ScenarioError with the JSON path. Relative `robot`,
+/// `catalog` and `tree` paths are looked up beside the scenario file first, then in `assets_dir`
+/// (the project's assets/; empty means the parent of the scenario file's folder, which is
+/// assets/ for assets/scenarios/x.json).
 Scenario loadScenario(const std::string& path, const std::string& assets_dir = "");
 
 /// Resolves "case_a", "mini" or a path to a scenario file under <source_root>/assets/scenarios.

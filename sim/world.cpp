@@ -201,7 +201,8 @@ World::World(const Scenario& scenario, const RobotModel& robot, const PartCatalo
 std::unique_ptr<World> World::load(const std::string& scenario_name_or_path,
                                    const std::string& source_root, std::uint64_t seed,
                                    const WorldOptions& options) {
-  Scenario s = loadScenario(scenarioPath(scenario_name_or_path, source_root));
+  Scenario s = loadScenario(scenarioPath(scenario_name_or_path, source_root),
+                            source_root.empty() ? "" : source_root + "/assets");
   RobotModel r = RobotModel::load(s.robot_file);
   PartCatalog c = PartCatalog::load(s.catalog_file);
   return std::make_unique<World>(s, r, c, seed, options);

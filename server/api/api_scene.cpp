@@ -15,7 +15,8 @@ double round3(double value) { return std::round(value * 1000.0) / 1000.0; }
 
 std::shared_ptr<const SceneView> buildSceneView(const std::string& source_root,
                                                 const std::string& name) {
-  const sim::Scenario scenario = sim::loadScenario(sim::scenarioPath(name, source_root));
+  const sim::Scenario scenario =
+      sim::loadScenario(sim::scenarioPath(name, source_root), source_root + "/assets");
   sim::SceneGeometry scene;
   scene.bodies = sim::staticSceneBodies(scenario);
   sim::OccupancyMapOptions options;

@@ -37,7 +37,7 @@ void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   command->callback([&globals, &action, options] {
     action = [&globals, options]() -> int {
       const std::string path = sim::scenarioPath(options->scenario, globals.source_root);
-      const sim::Scenario scenario = sim::loadScenario(path);
+      const sim::Scenario scenario = sim::loadScenario(path, globals.source_root + "/assets");
       sim::SceneGeometry scene;
       scene.bodies = sim::staticSceneBodies(scenario);
       scene.structure_version = 1;

@@ -234,6 +234,38 @@ TEST(ScenarioHostileInput, DirectoryGivenAsRobotCatalogOrTreeIsRefused) {
   }
 }
 
+// A layout of the user's own, outside the project: its tree beside it, the robot and the
+// catalogue from the project's assets/ (they used to resolve against the file's grandparent).
+TEST(ScenarioPaths, ALayoutOutsideAssetsFindsItsOwnTreeThenTheProjectsFiles) {
+  namespace fs = std::filesystem;
+  const fs::path cell = fs::path(::testing::TempDir()) / ("cell_" + std::to_string(::getpid()));
+  fs::create_directories(cell);
+  const fs::path assets = fs::path(testing::sourceRoot()) / "assets";
+  nlohmann::json doc = nlohmann::json::parse(std::ifstream(assets / "scenarios/case_a.json"));
+  doc["tree"] = "my_tree.xml";
+  fs::copy_file(assets / "trees/sort_battery.xml", cell / "my_tree.xml",
+                fs::copy_options::overwrite_existing);
+  std::ofstream(cell / "my_layout.json") << doc.dump(2);
+  const Scenario scenario = loadScenario((cell / "my_layout.json").string(), assets.string());
+  EXPECT_EQ(fs::path(scenario.tree_file), cell / "my_tree.xml");
+  EXPECT_EQ(fs::path(scenario.robot_file), assets / "robot/kmr_iiwa.json");
+  EXPECT_EQ(fs::path(scenario.catalog_file), assets / "parts/catalog.json");
+
+  // Found in neither place: the error names the field and both folders.
+  doc["tree"] = "no_such_tree.xml";
+  std::ofstream(cell / "my_layout.json") << doc.dump(2);
+  try {
+    loadScenario((cell / "my_layout.json").string(), assets.string());
+    ADD_FAILURE() << "a missing tree loaded";
+  } catch (const ScenarioError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind((cell / "my_layout.json").string() + ": /tree: file not found", 0), 0u) << m;
+    EXPECT_NE(m.find(cell.string() + ")"), std::string::npos) << m;
+    EXPECT_NE(m.find(assets.string()), std::string::npos) << m;
+  }
+  fs::remove_all(cell);
+}
+
 TEST(ScenarioHostileInput, TreeThatIsADeviceOrHugeIsRefused) {
   // /dev/zero was accepted; the behaviour tree factory then read it until std::bad_alloc.
   std::string m1 = loadEdited([](nlohmann::json& d) { d["tree"] = "/dev/zero"; });
