@@ -15,8 +15,20 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG")
 option(EVB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EVB_BUILD_TESTS "Build the GoogleTest suites" ON)
 
+option(EVB_FUZZ "Build the fuzz harnesses for libFuzzer (clang only; scripts/fuzz sets it)" OFF)
+
 if(EVB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(EVB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "EVB_FUZZ needs clang (libFuzzer): CXX=clang++-14 cmake -DEVB_FUZZ=ON ...")
+  endif()
+  # Coverage for libFuzzer and both sanitizers on everything built; the harnesses add the
+  # fuzzer's main at link time (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -3,6 +3,7 @@ add_library(evb_server STATIC
   run_manager.cpp
   trial_recorder.cpp
   api_json.cpp
+  api_request.cpp
   api_routes.cpp
   api_images.cpp
   api_scene.cpp
