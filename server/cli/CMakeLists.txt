@@ -2,6 +2,7 @@
 # It links nothing from tests/ (the benchmarks are build/evbsort-bench, in tests/bench/).
 add_executable(evbsort
   main.cpp
+  bt_log_export.cpp
   cmd_map.cpp
   cmd_run.cpp
   cmd_tree.cpp
@@ -12,6 +13,6 @@ evb_warnings(evbsort)
 target_include_directories(evbsort PRIVATE ${CMAKE_SOURCE_DIR})
 target_compile_definitions(evbsort PRIVATE EVB_SOURCE_ROOT="${EVB_SOURCE_ROOT}")
 target_link_libraries(evbsort PRIVATE evb_store evb_server evb_mission evb_skills
-                      CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
+                      tinyxml2::tinyxml2 CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 # The binary is expected at build/evbsort.
 set_target_properties(evbsort PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

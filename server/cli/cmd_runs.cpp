@@ -1,11 +1,15 @@
-// `evbsort runs list` and `evbsort runs show ID`: read past runs back from the results store.
+// `evbsort runs list`, `evbsort runs show ID` and `evbsort runs export ID`: read past runs back
+// from the results store.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "server/cli/bt_log_export.h"
 #include "server/cli/commands.h"
+#include "server/store/groot_log.h"
 #include "server/store/results_store.h"
 
 namespace evb::server {
@@ -40,12 +44,15 @@ void printResults(const json& report) {
 
 }  // namespace
 
-void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& action) {
+void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action) {
   struct Options {
     std::string db = "evbsort.db";
     std::string id;
     bool json = false;
     int limit = 50;
+    std::string format;
+    std::string out;
+    int trial = 0;  // 0: the first trial with tree events
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand("runs", "List or show past runs from the results store");
@@ -58,6 +65,16 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& act
   show->add_option("id", options->id, "Run id")->required();
   show->add_flag("--json", options->json, "Print the report JSON instead");
   show->add_option("--db", options->db, "SQLite results store");
+
+  CLI::App* exporter = command->add_subcommand(
+      "export", "Write a run's tree transitions as a BehaviorTree.CPP log for Groot2");
+  exporter->add_option("id", options->id, "Run id")->required();
+  exporter->add_option("--format", options->format, "btlog (FileLogger2) or db3 (SqliteLogger)")
+      ->check(CLI::IsMember({"btlog", "db3"}));
+  exporter->add_option("--out", options->out, "Output file (.btlog or .db3, as Groot2 expects)")
+      ->required();
+  exporter->add_option("--trial", options->trial, "Trial (default: the first with tree events)");
+  exporter->add_option("--db", options->db, "SQLite results store");
 
   auto open = [options]() {
     if (!std::filesystem::exists(options->db)) {
@@ -123,6 +140,42 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& act
                       part.part_class.c_str(), part.outcome.c_str(), part.attempts, part.time_s,
                       why.c_str());
         }
+      }
+      return 0;
+    };
+  });
+  exporter->callback([&action, &globals, options, open] {
+    action = [options, open, root = globals.source_root]() -> int {
+      // Groot2 tells the two formats apart by the file's extension, so it decides the format
+      // when --format is not given and must agree with it when it is.
+      const std::string extension = std::filesystem::path(options->out).extension().string();
+      const std::string format =
+          options->format.empty() ? extension.substr(extension.empty() ? 0 : 1) : options->format;
+      if (format != "btlog" && format != "db3") {
+        std::cerr << "evbsort runs export: --out " << options->out
+                  << ": give --format btlog or db3 (or a .btlog or .db3 file)\n";
+        return 1;
+      }
+      if (extension != "." + format) {
+        std::cerr << "evbsort runs export: --out " << options->out << ": Groot2 opens a " << format
+                  << " log only as a ." << format << " file\n";
+        return 1;
+      }
+      try {
+        auto store = open();
+        const std::optional<int> trial =
+            options->trial > 0 ? std::optional<int>(options->trial) : std::nullopt;
+        const GrootLog log = recordedGrootLog(*store, options->id, trial, root);
+        if (format == "btlog") {
+          writeBtlog(log, options->out);
+        } else {
+          writeDb3(log, options->out);
+        }
+        std::printf("%s: %zu transitions of %zu nodes (run %s)\n", options->out.c_str(),
+                    log.transitions.size(), log.nodes.size(), options->id.c_str());
+      } catch (const std::exception& e) {
+        std::cerr << "evbsort runs export: " << e.what() << '\n';
+        return 1;
       }
       return 0;
     };

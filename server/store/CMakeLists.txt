@@ -1,5 +1,7 @@
-# evb_store: the SQLite results store (runs, trials, parts and the tree's events).
+# evb_store: the SQLite results store (runs, trials, parts and the tree's events), and the
+# BehaviorTree.CPP log formats its recorded runs export to.
 add_library(evb_store STATIC
+  groot_log.cpp
   results_store.cpp
 )
 evb_warnings(evb_store)

@@ -14,3 +14,11 @@ evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
 evb_add_test_suite(evb_server_load_tests e2e TIMEOUT 120 SERIAL
   SOURCES load_test.cpp
   LIBS evb_server nlohmann_json::nlohmann_json)
+# `evbsort runs export`: the Groot2 logs of a stored run, read back by readers of the tests' own.
+if(TARGET evbsort)
+  evb_add_test_suite(evb_bt_log_export_tests unit
+    SOURCES bt_log_export_test.cpp
+    LIBS evb_store tinyxml2::tinyxml2 nlohmann_json::nlohmann_json)
+  target_compile_definitions(evb_bt_log_export_tests PRIVATE EVB_EVBSORT="$<TARGET_FILE:evbsort>")
+  add_dependencies(evb_bt_log_export_tests evbsort)
+endif()
