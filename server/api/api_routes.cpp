@@ -15,6 +15,7 @@
 #include <httplib.h>
 
 #include "bt/error.h"
+#include "server/mission/groot2_publisher.h"
 #include "sim/robot_model.h"
 #include "sim/scenario_error.h"
 
@@ -57,6 +58,8 @@ void runHandler(const Handler& handler, const httplib::Request& req, httplib::Re
     sendError(res, 409, "too_many_runs", error.what(), req.path);
   } catch (const RunStateError& error) {
     sendError(res, 409, "conflict", error.what(), req.path);
+  } catch (const mission::Groot2PortError& error) {
+    sendError(res, 409, "groot2_port_in_use", error.what(), req.path);
   } catch (const sim::ScenarioError& error) {
     sendError(res, 422, "bad_scenario", error.what(), error.file() + "#" + error.where());
   } catch (const bt::BtError& error) {
@@ -152,6 +155,10 @@ json runJson(RunManager& manager, const std::string& id) {
   json out = storedRunJson(*info);
   std::shared_ptr<LiveRun> live_run = manager.live(id);
   out["live"] = live_run != nullptr;
+  // Where Groot2 monitors the run (docs/bt.md), while the server holds it.
+  out["groot2_port"] = live_run && live_run->run->config().groot2_port
+                           ? json(*live_run->run->config().groot2_port)
+                           : json(nullptr);
   if (live_run) {
     if (std::shared_ptr<const RunSnapshot> snapshot = live_run->run->snapshot()) {
       out["current_node"] = snapshot->current_node;

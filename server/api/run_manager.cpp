@@ -121,6 +121,19 @@ std::string RunManager::create(RunConfig config) {
                           " runs may be active at once; stop one first");
     }
     ++creating_;
+    if (options_.groot2_port) {
+      // A port pair per run, never reused while the server lives: a kept (ended) run still
+      // answers Groot2 on its own.
+      const int port = *options_.groot2_port + 2 * groot2_runs_;
+      if (port > 65534) {
+        --creating_;
+        throw RunLimitError("no Groot2 port left above " + std::to_string(*options_.groot2_port) +
+                            " for another run; restart the server");
+      }
+      ++groot2_runs_;
+      config.groot2_port = port;
+      config.groot2_host = options_.groot2_host;
+    }
   }
   struct CreatingGuard {
     RunManager* manager;

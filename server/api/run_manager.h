@@ -90,6 +90,10 @@ class RunManager {
     int max_active_runs = 4;  // created, running or paused at once (a 2-core machine)
     int max_kept_runs = 8;    // ended runs kept in memory (camera, state) besides active ones
     std::chrono::milliseconds flush_period{200};
+    // Groot2 live monitoring: the n-th run this manager creates (n from 0) publishes on
+    // groot2_port + 2 n (and the port after it), on groot2_host; off when unset.
+    std::optional<int> groot2_port{};
+    std::string groot2_host = "127.0.0.1";
   };
 
   RunManager(Options options, ResultsStore& store);
@@ -98,7 +102,7 @@ class RunManager {
   RunManager& operator=(const RunManager&) = delete;
 
   /// Creates and starts a run; returns its id. Throws RunLimitError, sim::ScenarioError (a bad
-  /// scenario) or what the Run's constructor throws.
+  /// scenario) or what the Run's constructor throws (mission::Groot2PortError: port in use).
   std::string create(RunConfig config);
   /// The run if it is held in memory, else null (unknown or only in the store).
   std::shared_ptr<LiveRun> live(const std::string& id) const;
@@ -127,6 +131,7 @@ class RunManager {
   std::map<std::string, std::shared_ptr<LiveRun>> runs_;
   std::vector<std::string> ended_order_;  // finalized runs, oldest first (for eviction)
   int creating_ = 0;
+  int groot2_runs_ = 0;  // runs given a Groot2 port so far
 
   std::mutex queue_mutex_;
   std::vector<QueuedEvent> queue_;

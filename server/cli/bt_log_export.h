@@ -10,7 +10,6 @@
 #include "server/store/groot_log.h"
 
 namespace evb::bt {
-class Factory;
 class Tree;
 }  // namespace evb::bt
 
@@ -25,13 +24,8 @@ struct ExportError : std::runtime_error {
 };
 
 /// Every node by uid (index uid - 1) with the full path BehaviorTree.CPP gives it:
-/// "<subtree instance>/<name>", with "::<uid>" when the name is the node's ID.
+/// "<subtree instance>/<name>", with "::<uid>" when the name is the node's ID (grootFullPaths).
 std::vector<GrootNode> grootNodes(const bt::Tree& tree);
-
-/// The tree as BehaviorTree.CPP's WriteTreeToXML(tree, true, true) writes it: one <BehaviorTree>
-/// per subtree instance with its `_fullpath`, every node with its `_uid`, then the
-/// <TreeNodesModel> of every node type of the factory.
-std::string grootTreeXml(const bt::Tree& tree, const bt::Factory& factory);
 
 /// The log of one trial of a stored run: `trial`, or the first trial with status events.
 /// Throws ExportError.

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "server/api/trial_recorder.h"
@@ -28,6 +29,7 @@ struct RunOptions {
   std::string report_path;
   std::string db_path = "evbsort.db";
   bool quiet = false;
+  std::optional<int> groot2_port;
 };
 
 // Collects a run's events on its thread; the main thread drains them into the store.
@@ -84,6 +86,8 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
     config.operator_mode = OperatorMode::kAuto;
     config.operator_fault_probability = options.operator_faults;
     config.source_root = globals.source_root;
+    // Every trial publishes on the same port: the previous trial's Run, and its sockets, are gone.
+    config.groot2_port = options.groot2_port;
     std::unique_ptr<Run> run;
     try {
       run = std::make_unique<Run>(run_id + "." + std::to_string(trial + 1), config);
@@ -92,6 +96,10 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
       throw;
     }
     if (trial == 0) {
+      // Once the port is bound, so the line is true when it shows.
+      if (options.groot2_port) {
+        std::cout << "Groot2: connect to 127.0.0.1:" << *options.groot2_port << std::endl;
+      }
       report.scenario = options.scenario;
       report.class_order = run->classOrder();
     }
@@ -171,6 +179,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   command->add_option("--report", options->report_path, "Write the report JSON to this file");
   command->add_option("--db", options->db_path, "Results store (SQLite)")->capture_default_str();
   command->add_flag("--quiet", options->quiet, "No progress line");
+  command
+      ->add_option("--groot2-port", options->groot2_port,
+                   "Serve Groot2 live monitoring on this port and the next (off by default)")
+      ->check(CLI::Range(1, 65534));
   command->callback([&globals, &action, options] {
     action = [&globals, options] { return runTrials(*options, globals); };
   });

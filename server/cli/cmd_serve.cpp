@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "server/api/http_server.h"
 #include "server/api/run_manager.h"
@@ -20,6 +21,7 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
     std::string db = "evbsort.db";
     std::string token;
     int max_runs = 4;
+    std::optional<int> groot2_port;
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand("serve", "Serve the REST API and the operator page");
@@ -34,6 +36,10 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
   command->add_option("--max-runs", options->max_runs, "Runs active at once")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
+  command
+      ->add_option("--groot2-port", options->groot2_port,
+                   "Groot2 live monitoring: run n (from 0) on port P + 2n (off by default)")
+      ->check(CLI::Range(1, 65534));
   command->callback([&globals, &action, options] {
     action = [&globals, options]() -> int {
       // Block the signals before any thread starts, so only sigwait below receives them.
@@ -50,6 +56,11 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
       RunManager::Options manager_options;
       manager_options.source_root = globals.source_root;
       manager_options.max_active_runs = options->max_runs;
+      manager_options.groot2_port = options->groot2_port;
+      // The Groot2 protocol has no access control: it leaves loopback only with the API, when
+      // that is bound elsewhere behind a token.
+      const bool loopback = options->host == "127.0.0.1" || options->host == "localhost";
+      if (!loopback && !token.empty()) manager_options.groot2_host = options->host;
       RunManager manager(manager_options, store);
       HttpServerOptions server_options;
       server_options.host = options->host;
@@ -63,6 +74,11 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
         std::cout << "evbsort serve: listening on http://" << options->host << ":" << port
                   << "/ (store " << options->db << (token.empty() ? "" : ", token required") << ")"
                   << std::endl;
+        if (options->groot2_port) {
+          std::cout << "Groot2: run n connects to " << manager_options.groot2_host << ":"
+                    << *options->groot2_port << " + 2n (GET /api/runs/{id} gives groot2_port)"
+                    << std::endl;
+        }
         int received = 0;
         sigwait(&signals, &received);
         spdlog::info("serve: signal {}, stopping", received);

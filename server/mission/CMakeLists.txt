@@ -17,9 +17,13 @@ add_library(evb_mission STATIC
   simulated_trial.cpp
   trial_scoring.cpp
   mission_report.cpp
+  groot_tree.cpp
+  groot2_publisher.cpp
   run.cpp
 )
 evb_warnings(evb_mission)
 target_include_directories(evb_mission PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(evb_mission PUBLIC evb_skills evb_sim evb_perception evb_planning
-                      PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog)
+                      PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog tinyxml2::tinyxml2
+                              PkgConfig::ZMQ)
+target_include_directories(evb_mission SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})

@@ -20,6 +20,7 @@
 #include "bt/skills/skills.h"
 #include "bt/tree.h"
 #include "planning/navigator.h"
+#include "server/mission/groot2_publisher.h"
 #include "server/mission/mission_report.h"
 #include "server/mission/simulated_trial.h"
 #include "server/mission/trial_scoring.h"
@@ -94,10 +95,19 @@ struct Run::Impl : bt::StatusObserver {
     tree_snapshot = std::make_unique<bt::SnapshotObserver>(tree);
     tree.addObserver(tree_snapshot.get());
     tree.addObserver(this);
+    if (config.groot2_port) {
+      // It only reads statuses the tree reports: a run gives the same results without it.
+      groot2 = std::make_unique<mission::Groot2Publisher>(tree, factory, config.groot2_host,
+                                                          *config.groot2_port);
+      tree.addObserver(groot2.get());
+    }
     publish(RunStatus::kCreated);
   }
 
-  ~Impl() override { tree.removeObserver(this); }
+  ~Impl() override {
+    if (groot2) tree.removeObserver(groot2.get());
+    tree.removeObserver(this);
+  }
 
   // ------------------------------------------------------------------------ events
   void onStatusChange(const bt::StatusChange& change) override {
@@ -385,6 +395,7 @@ struct Run::Impl : bt::StatusObserver {
   bt::Factory factory;
   bt::Tree tree;
   std::unique_ptr<bt::SnapshotObserver> tree_snapshot;
+  std::unique_ptr<mission::Groot2Publisher> groot2;  // when config.groot2_port is set
   std::map<std::string, double> class_started_s;
   std::map<std::string, double> class_time_s;
   std::map<std::string, std::string> pictures;

@@ -27,6 +27,10 @@ struct RunConfig {
   double realtime_factor = 0.0;             // 0 = as fast as possible; 1 = real time (GUI runs)
   double operator_fault_probability = 0.0;  // auto operator answers wrongly with this probability
   std::string source_root;                  // repository root (assets/)
+  // Groot2 live monitoring of the tree on this port and the next (docs/bt.md); off when unset.
+  // Creating the run throws mission::Groot2PortError when a port is taken.
+  std::optional<int> groot2_port;
+  std::string groot2_host = "127.0.0.1";  // the address the Groot2 publisher binds
 };
 
 enum class RunStatus { kCreated, kRunning, kPaused, kFinished, kStopped, kFailed };
