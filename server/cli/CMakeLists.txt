@@ -4,6 +4,8 @@ add_executable(evbsort
   main.cpp
   bt_log_export.cpp
   cmd_map.cpp
+  cmd_report.cpp
+  svg_plots.cpp
   cmd_run.cpp
   cmd_tree.cpp
   cmd_runs.cpp

@@ -11,6 +11,7 @@
 #include "server/cli/commands.h"
 #include "server/store/groot_log.h"
 #include "server/store/results_store.h"
+#include "server/store/store_merge.h"
 
 namespace evb::server {
 namespace {
@@ -75,6 +76,45 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
       ->required();
   exporter->add_option("--trial", options->trial, "Trial (default: the first with tree events)");
   exporter->add_option("--db", options->db, "SQLite results store");
+  auto sources = std::make_shared<std::vector<std::string>>();
+  CLI::App* merge = command->add_subcommand(
+      "merge", "Add the trials of other results stores to --db (each trial once)");
+  merge->add_option("stores", *sources, "Results stores to read (SQLite files)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  merge->add_option("--db", options->db, "The store to add them to (created if needed)")
+      ->required();
+  merge->callback([&action, options, sources] {
+    action = [options, sources]() -> int {
+      ResultsStore target(options->db);
+      int disagreements = 0;
+      for (const std::string& path : *sources) {
+        if (std::filesystem::exists(path) && std::filesystem::exists(options->db) &&
+            std::filesystem::equivalent(path, options->db)) {
+          std::cerr << "evbsort runs merge: " << path << " is the --db store itself\n";
+          return 1;
+        }
+        // Read-only: a store a job is still writing is merged as far as it has come.
+        const ResultsStore source(path, StoreAccess::kReadOnly);
+        const MergeOutcome outcome = mergeStore(target, source, path);
+        std::printf("%s: %d trials added in %d runs, %d already there, %d cut short left out\n",
+                    path.c_str(), outcome.trials_added, outcome.runs_added,
+                    outcome.duplicates_skipped, outcome.unfinished_skipped);
+        for (const std::string& problem : outcome.disagreements) {
+          std::fprintf(stderr, "evbsort runs merge: %s\n", problem.c_str());
+        }
+        disagreements += static_cast<int>(outcome.disagreements.size());
+      }
+      if (disagreements > 0) {
+        std::fprintf(stderr,
+                     "evbsort runs merge: %d trial(s) disagree with a record of the same trial and "
+                     "were left out (different builds or inputs?)\n",
+                     disagreements);
+        return 1;
+      }
+      return 0;
+    };
+  });
 
   auto open = [options]() {
     if (!std::filesystem::exists(options->db)) {

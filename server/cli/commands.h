@@ -22,5 +22,6 @@ void addTreeCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
 void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addReportCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 
 }  // namespace evb::server

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   evb::server::addTreeCommand(app, globals, action);
   evb::server::addServeCommand(app, globals, action);
   evb::server::addRunsCommand(app, globals, action);
+  evb::server::addReportCommand(app, globals, action);
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,8 @@
 add_library(evb_store STATIC
   groot_log.cpp
   results_store.cpp
+  store_merge.cpp
+  trial_statistics.cpp
 )
 evb_warnings(evb_store)
 target_include_directories(evb_store PUBLIC ${CMAKE_SOURCE_DIR})

@@ -233,9 +233,12 @@ struct ResultsStore::Impl {
   }
 };
 
-ResultsStore::ResultsStore(const std::string& path) : impl_(std::make_unique<Impl>()) {
+ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
+    : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
-  const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
+  const int flags = access == StoreAccess::kReadOnly
+                        ? SQLITE_OPEN_READONLY | SQLITE_OPEN_FULLMUTEX
+                        : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
   if (sqlite3_open_v2(path.c_str(), &impl_->db, flags, nullptr) != SQLITE_OK) {
     std::string message = impl_->db != nullptr ? sqlite3_errmsg(impl_->db) : "out of memory";
     sqlite3_close(impl_->db);
@@ -243,6 +246,18 @@ ResultsStore::ResultsStore(const std::string& path) : impl_(std::make_unique<Imp
     throw StoreError("results store " + path + ": cannot open: " + message);
   }
   sqlite3_busy_timeout(impl_->db, 5000);
+  if (access == StoreAccess::kReadOnly) {
+    try {
+      // Fails here, not at the first query, when the file is no results store (or none at all).
+      impl_->exec("SELECT id FROM runs LIMIT 1");
+      impl_->exec("SELECT trial FROM trials LIMIT 1");
+    } catch (...) {
+      sqlite3_close(impl_->db);
+      impl_->db = nullptr;
+      throw;
+    }
+    return;
+  }
   try {
     // WAL lets readers (another `evbsort runs list`) proceed while a run writes; NORMAL sync keeps
     // every committed transaction across a killed process (only an OS crash may lose the last).
@@ -497,6 +512,17 @@ std::vector<StoredEvent> ResultsStore::events(const std::string& run_id,
                                  static_cast<int>(s.integer(1)), s.real(2), s.text(3), s.text(4)});
   }
   return events;
+}
+
+std::vector<StoredTrial> ResultsStore::trials(const std::string& run_id) const {
+  std::vector<StoredTrial> trials;
+  const auto id = parseId(run_id);
+  if (!id) return trials;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(impl_.get(), "SELECT trial, json FROM trials WHERE run_id = ? ORDER BY trial");
+  s.bind(1, *id);
+  while (s.step()) trials.push_back({static_cast<int>(s.integer(0)), s.text(1)});
+  return trials;
 }
 
 std::int64_t ResultsStore::eventCount(const std::string& run_id) const {

@@ -67,6 +67,16 @@ struct StoredPart {
   int failure_attempt = 0;       // the grasp attempts made by then
 };
 
+/// One ended trial as recorded: its number in the run (from 1) and its `trials[i]` report JSON.
+struct StoredTrial {
+  int trial = 0;
+  std::string json;
+};
+
+/// How a store is opened. Read-only leaves the file as it is (no schema update, no runs marked as
+/// interrupted), for reading a store another process may still be writing (a merge's sources).
+enum class StoreAccess { kReadWrite, kReadOnly };
+
 /// The SQLite results store. Thread-safe (one connection behind a mutex). Guarantees: every call
 /// that returns has committed its rows; past runs are listed after a restart; runs that were still
 /// going when their process died are reported as `interrupted`.
@@ -74,7 +84,7 @@ class ResultsStore {
  public:
   /// Opens (creating if needed) the store at `path`; ":memory:" gives a private in-memory store.
   /// Marks runs left unfinished by a previous process as interrupted. Throws StoreError.
-  explicit ResultsStore(const std::string& path);
+  explicit ResultsStore(const std::string& path, StoreAccess access = StoreAccess::kReadWrite);
   ~ResultsStore();
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
@@ -105,6 +115,8 @@ class ResultsStore {
   /// parts. nullopt for an unknown id.
   std::optional<std::string> runReport(const std::string& run_id) const;
   std::vector<StoredPart> parts(const std::string& run_id) const;
+  /// The run's ended trials, in order (a trial cut short has parts but no row here).
+  std::vector<StoredTrial> trials(const std::string& run_id) const;
   /// Events with sequence > after_sequence, oldest first, at most `limit`.
   std::vector<StoredEvent> events(const std::string& run_id, std::uint64_t after_sequence = 0,
                                   int limit = 1000) const;

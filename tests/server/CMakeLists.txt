@@ -1,7 +1,7 @@
 # The server: results store, the REST/SSE API over real HTTP on loopback; the browser test
 # (Chromium + playwright-core) is in tests/browser.
 evb_add_test_suite(evb_store_tests unit
-  SOURCES results_store_test.cpp
+  SOURCES results_store_test.cpp store_merge_test.cpp
   LIBS evb_store nlohmann_json::nlohmann_json)
 evb_add_test_suite(evb_server_api_tests unit
   SOURCES http_api_test.cpp

@@ -1,0 +1,136 @@
+// Merging stores and the statistics of `evbsort report`: each trial once, disagreements named,
+// Wilson intervals and spreads as textbooks give them.
+#include "server/store/store_merge.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "server/store/results_store.h"
+#include "server/store/trial_statistics.h"
+
+namespace evb::server {
+namespace {
+
+using nlohmann::json;
+
+std::string trialJson(std::uint64_t seed, int placed, double sim_time_s, double wall_time_s) {
+  json parts = json::array();
+  for (int i = 0; i < 2; ++i) {
+    parts.push_back({{"id", "l_bracket_" + std::to_string(i + 1)},
+                     {"class", "l_bracket"},
+                     {"outcome", i < placed ? "placed" : "dropped"},
+                     {"attempts", 1},
+                     {"time_s", 30.0 + i}});
+  }
+  return json{{"seed", seed},
+              {"sim_time_s", sim_time_s},
+              {"wall_time_s", wall_time_s},
+              {"operator_requests", 3},
+              {"classes", {{"l_bracket", {{"placed", placed}, {"total", 2}, {"time_s", 61.0}}}}},
+              {"parts", parts}}
+      .dump();
+}
+
+// A store with one finished run of `seeds` (each trial placing `placed` of 2).
+void addRun(ResultsStore& store, const std::string& scenario, std::vector<std::uint64_t> seeds,
+            int placed, double wall_time_s = 10.0) {
+  RunRecord record;
+  record.scenario = scenario;
+  record.seeds = seeds;
+  record.operator_mode = "auto";
+  record.source = "run";
+  const std::string id = store.beginRun(record);
+  for (std::size_t i = 0; i < seeds.size(); ++i) {
+    store.recordTrial(
+        id, static_cast<int>(i) + 1,
+        trialJson(seeds[i], placed, 100.0 + static_cast<double>(seeds[i]), wall_time_s));
+  }
+  store.finishRun(id, "finished", "");
+}
+
+std::string tempStore(const std::string& name) {
+  const std::string path = ::testing::TempDir() + name + "_" + std::to_string(::getpid()) + ".db";
+  std::filesystem::remove(path);
+  return path;
+}
+
+TEST(StoreMerge, EachTrialOnceAndTheSameTrialTwiceMustAgree) {
+  const std::string a_path = tempStore("merge_a");
+  const std::string b_path = tempStore("merge_b");
+  {
+    ResultsStore a(a_path);
+    addRun(a, "mini", {1, 2}, 2);
+    ResultsStore b(b_path);
+    addRun(b, "mini", {2, 3}, 2, /*wall_time_s=*/99.0);  // seed 2 again, on a slower machine
+    addRun(b, "case_a", {2}, 1);                         // another scenario: another trial
+  }
+  ResultsStore target(":memory:");
+  MergeOutcome first = mergeStore(target, ResultsStore(a_path, StoreAccess::kReadOnly), "a");
+  EXPECT_EQ(first.trials_added, 2);
+  MergeOutcome second = mergeStore(target, ResultsStore(b_path, StoreAccess::kReadOnly), "b");
+  EXPECT_EQ(second.trials_added, 2);        // mini seed 3 and case_a seed 2
+  EXPECT_EQ(second.duplicates_skipped, 1);  // mini seed 2, wall time aside the same
+  EXPECT_TRUE(second.disagreements.empty());
+  // Merging the same store again adds nothing.
+  MergeOutcome again = mergeStore(target, ResultsStore(b_path, StoreAccess::kReadOnly), "b");
+  EXPECT_EQ(again.trials_added, 0);
+  EXPECT_EQ(again.duplicates_skipped, 3);
+
+  // The same trial with another result is named, and left out.
+  const std::string c_path = tempStore("merge_c");
+  {
+    ResultsStore c(c_path);
+    addRun(c, "mini", {3}, 1);
+  }
+  MergeOutcome clash = mergeStore(target, ResultsStore(c_path, StoreAccess::kReadOnly), "c.db");
+  EXPECT_EQ(clash.trials_added, 0);
+  ASSERT_EQ(clash.disagreements.size(), 1u);
+  EXPECT_NE(clash.disagreements[0].find("c.db run 1 trial 1"), std::string::npos)
+      << clash.disagreements[0];
+  EXPECT_NE(clash.disagreements[0].find("seed 3"), std::string::npos) << clash.disagreements[0];
+
+  // The merged runs renumber their trials from 1, with the seeds they kept.
+  const std::vector<StoredRun> runs = target.listRuns();
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[1].record.seeds, (std::vector<std::uint64_t>{3}));  // b's mini run kept seed 3
+  EXPECT_EQ(target.trials(runs[1].id).front().trial, 1);
+
+  const std::vector<GroupStatistics> groups = trialStatistics(target, {"scenario"});
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].key.at("scenario"), "mini");
+  EXPECT_EQ(groups[0].trials, 3);
+  EXPECT_EQ(groups[0].placed, 6);
+  EXPECT_DOUBLE_EQ(groups[0].trial_time_s.median, 102.0);
+  EXPECT_EQ(groups[1].placed, 1);
+  EXPECT_THROW(trialStatistics(target, {"colour"}), std::invalid_argument);
+  for (const std::string& path : {a_path, b_path, c_path}) std::filesystem::remove(path);
+}
+
+TEST(TrialStatistics, WilsonIntervalsAndSpreadsMatchTheTextbook) {
+  // Wilson score intervals at z = 1.96 (Newcombe 1998, table I style figures).
+  const Interval none = wilsonInterval(0, 10);
+  EXPECT_DOUBLE_EQ(none.low, 0.0);
+  EXPECT_NEAR(none.high, 0.2775, 1e-4);
+  const Interval all = wilsonInterval(10, 10);
+  EXPECT_NEAR(all.low, 0.7225, 1e-4);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+  const Interval half = wilsonInterval(5, 10);
+  EXPECT_NEAR(half.low, 0.2366, 1e-4);
+  EXPECT_NEAR(half.high, 0.7634, 1e-4);
+  const Interval many = wilsonInterval(226, 230);
+  EXPECT_NEAR(many.low, 0.9561, 1e-3);
+  EXPECT_NEAR(many.high, 0.9932, 1e-3);
+  EXPECT_DOUBLE_EQ(wilsonInterval(0, 0).high, 0.0);
+
+  const Spread s = spreadOf({4.0, 1.0, 3.0, 2.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_DOUBLE_EQ(s.median, 2.5);
+  EXPECT_NEAR(s.std, 1.2910, 1e-4);
+  EXPECT_DOUBLE_EQ(s.min, 1.0);
+  EXPECT_DOUBLE_EQ(s.max, 4.0);
+}
+
+}  // namespace
+}  // namespace evb::server
