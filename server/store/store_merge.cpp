@@ -101,26 +101,23 @@ MergeOutcome mergeStore(ResultsStore& target, const ResultsStore& source,
     const std::string id = target.beginRun(record);
     json report = {
         {"scenario", record.scenario}, {"seeds", record.seeds}, {"trials", json::array()}};
+    // The source run's events, read once and sorted out by trial.
+    std::map<int, std::vector<StoredEvent>> events_by_trial;
+    for (std::uint64_t after = 0;;) {
+      std::vector<StoredEvent> events = source.events(run->id, after, 5000);
+      if (events.empty()) break;
+      after = events.back().sequence;
+      for (StoredEvent& event : events) events_by_trial[event.trial].push_back(std::move(event));
+    }
     for (std::size_t i = 0; i < to_add.size(); ++i) {
       const StoredTrial& trial = to_add[i].first;
       const int number = static_cast<int>(i) + 1;
       target.recordTrial(id, number, trial.json);
       report["trials"].push_back(json::parse(trial.json, nullptr, false));
       // The trial's events, renumbered with it; sequences stay those of the source run.
-      std::vector<StoredEvent> batch;
-      std::uint64_t after = 0;
-      for (;;) {
-        std::vector<StoredEvent> events = source.events(run->id, after, 5000);
-        if (events.empty()) break;
-        after = events.back().sequence;
-        for (StoredEvent& event : events) {
-          if (event.trial != trial.trial) continue;
-          event.trial = number;
-          batch.push_back(std::move(event));
-        }
-        target.appendEvents(id, batch);
-        batch.clear();
-      }
+      std::vector<StoredEvent>& events = events_by_trial[trial.trial];
+      for (StoredEvent& event : events) event.trial = number;
+      target.appendEvents(id, events);
       ++outcome.trials_added;
     }
     const json last = report["trials"].back();
