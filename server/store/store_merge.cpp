@@ -1,6 +1,7 @@
 #include "server/store/store_merge.h"
 
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -27,9 +28,14 @@ json withoutWallTimes(const json& value) {
 }
 
 struct KnownTrial {
-  json figures;  // the trial JSON without wall times
+  std::size_t figures = 0;  // a hash of the trial JSON without wall times (compact, as a merge
+                            // may hold thousands of trials)
   std::string where;
 };
+
+std::size_t figuresOf(const json& doc) {
+  return std::hash<std::string>{}(withoutWallTimes(doc).dump());
+}
 
 std::uint64_t seedOf(const StoredRun& run, const StoredTrial& trial, const json& doc) {
   if (doc.contains("seed") && doc["seed"].is_number_unsigned())
@@ -56,8 +62,8 @@ MergeOutcome mergeStore(ResultsStore& target, const ResultsStore& source,
     for (const StoredTrial& trial : target.trials(run.id)) {
       const json doc = json::parse(trial.json, nullptr, false);
       known.emplace(trialKey(run.record, seedOf(run, trial, doc)),
-                    KnownTrial{withoutWallTimes(doc), target.path() + " run " + run.id + " trial " +
-                                                          std::to_string(trial.trial)});
+                    KnownTrial{figuresOf(doc), target.path() + " run " + run.id + " trial " +
+                                                   std::to_string(trial.trial)});
     }
   }
   // Oldest first, so that the merged store lists runs in the order they were made.
@@ -80,7 +86,7 @@ MergeOutcome mergeStore(ResultsStore& target, const ResultsStore& source,
           source_name + " run " + run->id + " trial " + std::to_string(trial.trial);
       auto found = known.find(key);
       if (found != known.end()) {
-        if (found->second.figures == withoutWallTimes(doc)) {
+        if (found->second.figures == figuresOf(doc)) {
           ++outcome.duplicates_skipped;
         } else {
           outcome.disagreements.push_back(
@@ -90,7 +96,7 @@ MergeOutcome mergeStore(ResultsStore& target, const ResultsStore& source,
         }
         continue;
       }
-      known.emplace(key, KnownTrial{withoutWallTimes(doc), where});
+      known.emplace(key, KnownTrial{figuresOf(doc), where});
       to_add.emplace_back(trial, seed);
     }
     if (to_add.empty()) continue;
