@@ -10,7 +10,9 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "server/api/trial_recorder.h"
 #include "server/cli/commands.h"
@@ -29,6 +31,7 @@ struct RunOptions {
   std::string report_path;
   std::string db_path = "evbsort.db";
   bool quiet = false;
+  int jobs = 1;
   std::optional<int> groot2_port;
 };
 
@@ -62,6 +65,10 @@ void flushEvents(ResultsStore& store, const std::string& run_id, int trial, Even
 
 int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   if (options.trials < 1) throw std::invalid_argument("--trials must be at least 1");
+  if (options.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
+  if (options.groot2_port && options.jobs > 1) {
+    throw std::invalid_argument("--groot2-port watches one trial at a time: use it with --jobs 1");
+  }
   if (options.operator_faults < 0.0 || options.operator_faults > 1.0) {
     throw std::invalid_argument("--operator-faults must be a probability in [0, 1]");
   }
@@ -76,78 +83,124 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   const bool terminal = isatty(STDERR_FILENO) != 0 && !options.quiet;
 
   MissionReport report;
+  report.scenario = options.scenario;
   std::uint64_t event_sequence = 0;
   std::string final_status = "finished";
   std::string failure;
-  for (int trial = 0; trial < options.trials; ++trial) {
+
+  // Up to --jobs trials at once, each a Run on its own thread: a trial depends only on its
+  // scenario and seed, so the report is the same whatever runs beside it (wall times aside).
+  struct ActiveTrial {
+    int index = 0;  // from 0; the trial's number is index + 1
+    std::unique_ptr<Run> run;
+    std::unique_ptr<EventBuffer> buffer;
+    int listener = -1;
+    std::unique_ptr<TrialRecorder> recorder;
+  };
+  std::vector<std::optional<TrialResult>> results(static_cast<std::size_t>(options.trials));
+  std::vector<ActiveTrial> active;
+  int next = 0;
+  int done_count = 0;
+  int placed_so_far = 0;
+  const auto started = std::chrono::steady_clock::now();
+  auto startTrial = [&](int index) {
     RunConfig config;
     config.scenario = options.scenario;
-    config.seed = options.seed + trial;
+    config.seed = options.seed + static_cast<std::uint64_t>(index);
     config.operator_mode = OperatorMode::kAuto;
     config.operator_fault_probability = options.operator_faults;
     config.source_root = globals.source_root;
-    // Every trial publishes on the same port: the previous trial's Run, and its sockets, are gone.
+    // Every trial publishes on the same port (one trial at a time, --jobs 1): the previous
+    // trial's Run, and its sockets, are gone.
     config.groot2_port = options.groot2_port;
-    std::unique_ptr<Run> run;
+    ActiveTrial trial;
+    trial.index = index;
     try {
-      run = std::make_unique<Run>(run_id + "." + std::to_string(trial + 1), config);
+      trial.run = std::make_unique<Run>(run_id + "." + std::to_string(index + 1), config);
     } catch (...) {
       store.finishRun(run_id, "failed", "", "could not create the run");
       throw;
     }
-    if (trial == 0) {
+    if (index == 0) {
       // Once the port is bound, so the line is true when it shows.
       if (options.groot2_port) {
         std::cout << "Groot2: connect to 127.0.0.1:" << *options.groot2_port << std::endl;
       }
-      report.scenario = options.scenario;
-      report.class_order = run->classOrder();
+      report.class_order = trial.run->classOrder();
     }
-    EventBuffer buffer;
-    const int listener = run->addEventListener([&buffer](const RunEvent& e) { buffer.push(e); });
-    TrialRecorder recorder(store, run_id, trial + 1);
-    run->start();
-    std::fprintf(stderr, "trial %d/%d (seed %llu) started\n", trial + 1, options.trials,
-                 static_cast<unsigned long long>(config.seed));
-    while (true) {
-      auto snapshot = run->snapshot();
-      const bool done = snapshot && (snapshot->status == RunStatus::kFinished ||
-                                     snapshot->status == RunStatus::kStopped ||
-                                     snapshot->status == RunStatus::kFailed);
-      flushEvents(store, run_id, trial + 1, buffer, event_sequence);
-      if (snapshot) {
-        recorder.observe(*snapshot);
-        if (terminal) {
-          std::fprintf(stderr, "\r  placed %2d/%2d  sim %7.1f s  wall %6.1f s  rtf %5.1f  %-40.40s",
-                       snapshot->parts_placed, snapshot->parts_total, snapshot->sim_time_s,
-                       snapshot->wall_time_s, snapshot->realtime_factor_measured,
-                       snapshot->current_node.c_str());
-        }
-      }
-      if (done) break;
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));
-    }
-    run->wait();
-    run->removeEventListener(listener);
-    flushEvents(store, run_id, trial + 1, buffer, event_sequence);
-    if (terminal) std::fprintf(stderr, "\n");
-    const auto snapshot = run->snapshot();
-    TrialResult result = run->trialResult();
+    trial.buffer = std::make_unique<EventBuffer>();
+    EventBuffer* buffer = trial.buffer.get();
+    trial.listener = trial.run->addEventListener([buffer](const RunEvent& e) { buffer->push(e); });
+    trial.recorder = std::make_unique<TrialRecorder>(store, run_id, index + 1);
+    trial.run->start();
+    std::fprintf(stderr, "%strial %d/%d (seed %llu) started\n", terminal ? "\r\033[K" : "",
+                 index + 1, options.trials, static_cast<unsigned long long>(config.seed));
+    active.push_back(std::move(trial));
+  };
+  auto finishTrial = [&](ActiveTrial& trial) {
+    trial.run->wait();
+    trial.run->removeEventListener(trial.listener);
+    flushEvents(store, run_id, trial.index + 1, *trial.buffer, event_sequence);
+    const auto snapshot = trial.run->snapshot();
+    TrialResult result = trial.run->trialResult();
     MissionReport one = report;
     one.trials = {result};
-    recorder.finish(nlohmann::json::parse(toJson(one))["trials"][0].dump());
+    trial.recorder->finish(nlohmann::json::parse(toJson(one))["trials"][0].dump());
     int placed = 0;
     for (const auto& [name, cls] : result.classes) placed += cls.placed;
-    std::fprintf(stderr, "trial %d: %d/%zu parts placed, sim %.1f min, wall %.1f s%s%s\n",
-                 trial + 1, placed, result.parts.size(), result.sim_time_s / 60.0,
-                 result.wall_time_s, snapshot && snapshot->failure ? ", failed: " : "",
+    placed_so_far += placed;
+    std::fprintf(stderr, "%strial %d: %d/%zu parts placed, sim %.1f min, wall %.1f s%s%s\n",
+                 terminal ? "\r\033[K" : "", trial.index + 1, placed, result.parts.size(),
+                 result.sim_time_s / 60.0, result.wall_time_s,
+                 snapshot && snapshot->failure ? ", failed: " : "",
                  snapshot && snapshot->failure ? snapshot->failure->c_str() : "");
-    if (snapshot && snapshot->status == RunStatus::kFailed) {
+    if (snapshot && snapshot->status == RunStatus::kFailed && final_status != "failed") {
       final_status = "failed";
       failure = snapshot->failure.value_or("");
     }
-    report.trials.push_back(std::move(result));
+    results[static_cast<std::size_t>(trial.index)] = std::move(result);
+    ++done_count;
+  };
+
+  while (next < options.trials || !active.empty()) {
+    while (static_cast<int>(active.size()) < options.jobs && next < options.trials) {
+      startTrial(next++);
+    }
+    std::string progress;
+    for (auto trial = active.begin(); trial != active.end();) {
+      auto snapshot = trial->run->snapshot();
+      const bool done = snapshot && (snapshot->status == RunStatus::kFinished ||
+                                     snapshot->status == RunStatus::kStopped ||
+                                     snapshot->status == RunStatus::kFailed);
+      flushEvents(store, run_id, trial->index + 1, *trial->buffer, event_sequence);
+      if (snapshot) {
+        trial->recorder->observe(*snapshot);
+        char line[96];
+        std::snprintf(line, sizeof(line), "  #%d %d/%d %.0fs", trial->index + 1,
+                      snapshot->parts_placed, snapshot->parts_total, snapshot->sim_time_s);
+        progress += line;
+      }
+      if (done) {
+        finishTrial(*trial);
+        trial = active.erase(trial);
+      } else {
+        ++trial;
+      }
+    }
+    if (terminal && !active.empty()) {
+      const double wall_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      const double eta_s =
+          done_count > 0 ? wall_s / done_count * (options.trials - done_count) : 0.0;
+      std::fprintf(stderr, "\r\033[K%d/%d trials done, %d parts placed, ETA %s%s", done_count,
+                   options.trials, placed_so_far,
+                   done_count > 0 ? (std::to_string(static_cast<int>(eta_s)) + " s").c_str() : "-",
+                   progress.c_str());
+    }
+    if (!active.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
+  if (terminal) std::fprintf(stderr, "\r\033[K");
+  for (std::optional<TrialResult>& result : results) report.trials.push_back(std::move(*result));
   const std::string report_json = toJson(report);
   store.finishRun(run_id, final_status, report_json, failure);
   std::cout << formatResultsTable(report) << std::flush;
@@ -179,6 +232,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   command->add_option("--report", options->report_path, "Write the report JSON to this file");
   command->add_option("--db", options->db_path, "Results store (SQLite)")->capture_default_str();
   command->add_flag("--quiet", options->quiet, "No progress line");
+  command
+      ->add_option("--jobs", options->jobs,
+                   "Trials run at once, each on its own thread (the report is the same)")
+      ->capture_default_str();
   command
       ->add_option("--groot2-port", options->groot2_port,
                    "Serve Groot2 live monitoring on this port and the next (off by default)")

@@ -9,3 +9,14 @@ evb_add_test_suite(evb_world_robot_tests e2e
   TIMEOUT 600
   SOURCES nav_world_test.cpp scenario_reach_test.cpp grasp_world_test.cpp search_world_test.cpp
   LIBS evb_mission evb_sim)
+
+# Parallel trials: `evbsort run --jobs 2` records what `--jobs 1` records for the same seeds.
+if(TARGET evbsort)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME run_jobs_gives_the_same_report
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/jobs_report_test.py
+                   $<TARGET_FILE:evbsort>
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(run_jobs_gives_the_same_report PROPERTIES LABELS e2e TIMEOUT 400
+    PASS_REGULAR_EXPRESSION "gives the same report and store")
+endif()
