@@ -12,6 +12,8 @@
 #include <functional>
 #include <string>
 
+#include "tests/support/sanitizer.h"
+
 namespace evb::bt::testing {
 
 struct ChildOutcome {
@@ -25,16 +27,20 @@ struct ChildOutcome {
   }
 };
 
-/// Runs `body` in a child with a time limit (seconds) and a 2 GiB address-space limit. The child
-/// exits 0 when `body` returns true, 1 when it returns false or throws.
+/// Runs `body` in a child with a time limit (seconds) and a 2 GiB address-space limit (not under
+/// AddressSanitizer, whose shadow memory alone maps terabytes; its allocator refuses huge
+/// allocations itself). The child exits 0 when `body` returns true, 1 when it returns false or
+/// throws.
 inline ChildOutcome runInChild(const std::function<bool()>& body, unsigned seconds = 20) {
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
     alarm(seconds);
-    rlimit limit{};
-    limit.rlim_cur = limit.rlim_max = rlim_t{2} << 30;
-    setrlimit(RLIMIT_AS, &limit);
+    if (!::evb::testing::kBuiltWithAddressSanitizer) {
+      rlimit limit{};
+      limit.rlim_cur = limit.rlim_max = rlim_t{2} << 30;
+      setrlimit(RLIMIT_AS, &limit);
+    }
     bool ok = false;
     try {
       ok = body();

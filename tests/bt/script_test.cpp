@@ -225,11 +225,13 @@ TEST_F(ScriptTest, NestingUpToTheLimitStillWorks) {
 TEST_F(ScriptTest, LongOperatorChainsDoNotRecurse) {
   const std::string sum = "x := 1" + repeated(" + 1", 199999);
   const std::string concat = "s := 'a'" + repeated(" .. 'a'", 99999);
-  const testing::ChildOutcome outcome = testing::runInChild([&sum, &concat] {
-    Blackboard::Ptr board = Blackboard::create();
-    return Script::parse(sum).evaluate(*board).cast<double>() == 200000.0 &&
-           Script::parse(concat).evaluate(*board).cast<std::string>().size() == 100000u;
-  });
+  const testing::ChildOutcome outcome = testing::runInChild(
+      [&sum, &concat] {
+        Blackboard::Ptr board = Blackboard::create();
+        return Script::parse(sum).evaluate(*board).cast<double>() == 200000.0 &&
+               Script::parse(concat).evaluate(*board).cast<std::string>().size() == 100000u;
+      },
+      ::evb::testing::kBuiltWithAddressSanitizer ? 300 : 20);  // 1 s here, 30 s under ASan
   ASSERT_TRUE(outcome.exited && outcome.code == 0) << outcome.describe();
   EXPECT_DOUBLE_EQ(run("10 - 2 - 3 * 2 / 4 + 1").cast<double>(), 7.5);  // still left-associative
   EXPECT_EQ(run("'' .. 1 .. 2 .. 'x'").cast<std::string>(), "12x");

@@ -158,7 +158,8 @@ TEST_F(ArmPlanning, ConstrainedPathKeepsTheCupAxisVertical) {
   request.goal = right_;
   OrientationConstraint constraint;  // cup axis down, 5 deg
   request.orientation = constraint;
-  request.time_limit_s = 5.0;
+  // A guard, not a budget: a sanitizer build checks several times slower.
+  request.time_limit_s = 60.0;
   const ArmPlanResult result = planner.plan(request);
   ASSERT_TRUE(result.ok()) << result.message;
   expectCollisionFree(planner, result.path);

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "planning/planning_error.h"
+#include "tests/support/sanitizer.h"
 
 namespace evb::planning {
 namespace {
@@ -151,6 +152,9 @@ TEST(Kinematics, IkFailsForAnUnreachablePoseAndHonoursTheAcceptanceTest) {
 }
 
 TEST(Kinematics, MedianIkTimeIsWellBelowAMillisecond) {
+  if (::evb::testing::kBuiltWithAddressSanitizer) {
+    GTEST_SKIP() << "timing means nothing under AddressSanitizer";
+  }
   std::mt19937 rng(11);
   const ArmLimits& lim = kin().limits();
   std::vector<double> ms;
