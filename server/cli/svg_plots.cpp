@@ -12,8 +12,8 @@
 namespace evb::server {
 namespace {
 
-constexpr double kWidth = 720, kHeight = 420;
-constexpr double kLeft = 70, kRight = 180, kTop = 40, kBottom = 60;  // plot margins (legend right)
+constexpr double kPlotWidth = 480, kHeight = 420;
+constexpr double kLeft = 70, kTop = 40, kBottom = 60;  // plot margins; the legend is on the right
 const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728",
                                 "#9467bd", "#8c564b", "#e377c2", "#7f7f7f"};
 
@@ -40,27 +40,32 @@ std::string number(double v) {
   return text;
 }
 
-// One SVG document with a plot area [kLeft, kWidth - kRight] x [kTop, kHeight - kBottom] and a
-// linear y axis from 0 to y_max.
+// One SVG document with a plot area [kLeft, kLeft + kPlotWidth] x [kTop, kHeight - kBottom], a
+// linear y axis from 0 to y_max, and on the right a legend as wide as the longest group label.
 class Canvas {
  public:
-  Canvas(const std::string& title, const std::string& y_label, double y_max)
+  Canvas(const std::string& title, const std::string& y_label, double y_max,
+         const std::vector<GroupStatistics>& groups)
       : y_max_(y_max > 0 ? y_max : 1.0) {
-    out_ << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth << "\" height=\""
+    std::size_t longest = 0;
+    for (const GroupStatistics& g : groups) longest = std::max(longest, groupLabel(g).size());
+    right_ = 50.0 + 7.0 * static_cast<double>(longest);  // about 7 px a character at 12 px
+    width_ = kLeft + kPlotWidth + right_;
+    out_ << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width_ << "\" height=\""
          << kHeight << "\" font-family=\"sans-serif\" font-size=\"12\">\n"
          << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-    text(kWidth / 2 - kRight / 2, 22, title, "middle", 15);
+    text(kLeft + kPlotWidth / 2, 22, title, "middle", 15);
     out_ << "<text transform=\"translate(16," << (kTop + plotHeight() / 2)
          << ") rotate(-90)\" text-anchor=\"middle\">" << escape(y_label) << "</text>\n";
     for (int i = 0; i <= 5; ++i) {  // y ticks and grid
       const double v = y_max_ * i / 5.0;
-      line(kLeft, y(v), kWidth - kRight, y(v), "#ddd");
+      line(kLeft, y(v), width_ - right_, y(v), "#ddd");
       text(kLeft - 6, y(v) + 4, number(v), "end");
     }
     line(kLeft, kTop, kLeft, kHeight - kBottom, "black");
-    line(kLeft, kHeight - kBottom, kWidth - kRight, kHeight - kBottom, "black");
+    line(kLeft, kHeight - kBottom, width_ - right_, kHeight - kBottom, "black");
   }
-  double plotWidth() const { return kWidth - kLeft - kRight; }
+  double plotWidth() const { return width_ - kLeft - right_; }
   double plotHeight() const { return kHeight - kTop - kBottom; }
   double y(double v) const {
     return kHeight - kBottom - plotHeight() * std::min(v, y_max_) / y_max_;
@@ -83,8 +88,8 @@ class Canvas {
   void legend(const std::vector<GroupStatistics>& groups) {
     for (std::size_t g = 0; g < groups.size(); ++g) {
       const double top = kTop + 18.0 * static_cast<double>(g);
-      rect(kWidth - kRight + 12, top, 12, 12, colour(g), groupLabel(groups[g]));
-      text(kWidth - kRight + 30, top + 11, groupLabel(groups[g]));
+      rect(width_ - right_ + 12, top, 12, 12, colour(g), groupLabel(groups[g]));
+      text(width_ - right_ + 30, top + 11, groupLabel(groups[g]));
     }
   }
   void save(const std::string& path) {
@@ -95,6 +100,8 @@ class Canvas {
 
  private:
   double y_max_;
+  double right_ = 0.0;  // the right margin, the legend's
+  double width_ = 0.0;
   std::ostringstream out_;
 };
 
@@ -109,7 +116,7 @@ std::vector<std::string> classNames(const std::vector<GroupStatistics>& groups) 
 }
 
 void successByClass(const std::vector<GroupStatistics>& groups, const std::string& path) {
-  Canvas canvas("Parts placed by class (95% Wilson interval)", "placed (%)", 100.0);
+  Canvas canvas("Parts placed by class (95% Wilson interval)", "placed (%)", 100.0, groups);
   const std::vector<std::string> classes = classNames(groups);
   const double slot =
       canvas.plotWidth() / static_cast<double>(std::max<std::size_t>(1, classes.size()));
@@ -158,7 +165,7 @@ void trialTimeHistogram(const std::vector<GroupStatistics>& groups, const std::s
       most = std::max(most, ++counts[g][static_cast<std::size_t>(b)]);
     }
   }
-  Canvas canvas("Time per trial", "trials", most);
+  Canvas canvas("Time per trial", "trials", most, groups);
   const double slot = canvas.plotWidth() / bins;
   const double bar = slot * 0.9 / static_cast<double>(std::max<std::size_t>(1, groups.size()));
   for (int b = 0; b <= bins; b += 2) {
@@ -186,7 +193,7 @@ void classTimeBoxplot(const std::vector<GroupStatistics>& groups, const std::str
     for (const auto& [name, c] : g.classes) most = std::max(most, c.time_s.max / 60.0);
   }
   Canvas canvas("Time per class and trial (box: quartiles, whiskers: min and max)",
-                "time in the class's subtree (min)", std::ceil(most));
+                "time in the class's subtree (min)", std::ceil(most), groups);
   const double slot =
       canvas.plotWidth() / static_cast<double>(std::max<std::size_t>(1, classes.size()));
   const double box = slot * 0.8 / static_cast<double>(std::max<std::size_t>(1, groups.size()));
@@ -210,7 +217,8 @@ void classTimeBoxplot(const std::vector<GroupStatistics>& groups, const std::str
       const double mx = *std::max_element(minutes.begin(), minutes.end());
       const double x = x0 + box * static_cast<double>(g), mid = x + box * 0.45;
       canvas.line(mid, canvas.y(mn), mid, canvas.y(mx), "black");
-      canvas.rect(x, canvas.y(q3), box * 0.9, canvas.y(q1) - canvas.y(q3), colour(g),
+      // At least 3 px tall, so that a group of one trial still shows its colour.
+      canvas.rect(x, canvas.y(q3) - 1.5, box * 0.9, canvas.y(q1) - canvas.y(q3) + 3.0, colour(g),
                   groupLabel(groups[g]) + ": median " + number(q2) + " min");
       canvas.line(x, canvas.y(q2), x + box * 0.9, canvas.y(q2), "black");
     }
