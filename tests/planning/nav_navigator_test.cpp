@@ -18,7 +18,8 @@ std::shared_ptr<const OccupancyMap> workstationMap() {
 
 NavigatorConfig realRobotConfig() {
   NavigatorConfig c;
-  c.robot = navRobotParams(sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json"));
+  c.robot = navRobotParams(
+      sim::RobotModel::load(std::string(EVB_SOURCE_ROOT) + "/assets/robot/kmr_iiwa.json"));
   return c;
 }
 
