@@ -137,7 +137,7 @@ struct ApiContext {
   std::string source_root;
   std::shared_ptr<std::atomic<bool>> stopping = std::make_shared<std::atomic<bool>>(false);
   StreamSlots streams{8, 160};  // HttpServer sets them from its options
-  nlohmann::json robot;        // {"footprint_m", "camera"} from the robot JSON
+  nlohmann::json robot;         // {"footprint_m", "camera"} from the robot JSON
   std::mutex scenes_mutex;
   std::map<std::string, std::shared_ptr<const SceneView>> scenes;
 };

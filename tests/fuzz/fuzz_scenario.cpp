@@ -17,10 +17,9 @@
 #endif
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() /
-       ("evb_fuzz_scenario_" + std::to_string(getpid()) + ".json"))
-          .string();
+  static const std::string path = (std::filesystem::temp_directory_path() /
+                                   ("evb_fuzz_scenario_" + std::to_string(getpid()) + ".json"))
+                                      .string();
   {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

@@ -323,8 +323,8 @@ TEST(HttpApi, InvalidUtf8InAPathIsAJsonErrorAndTheServerGoesOn) {
   EXPECT_EQ(post->status, 404);
   EXPECT_EQ(errorOf(post)["code"], "unknown_run");
   // A raw 0xff byte in the request line, on a static path and on an API path (no token: 401).
-  const std::string raw_static =
-      rawExchange(server.port(), "GET /\xff.js HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+  const std::string raw_static = rawExchange(
+      server.port(), "GET /\xff.js HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(rawStatus(raw_static), 404) << raw_static;
   EXPECT_EQ(rawError(raw_static)["code"], "not_found");
   const std::string raw_api = rawExchange(
@@ -488,8 +488,7 @@ TEST(HttpApi, ABodilessPostIsAnEmptyBodyAndPutOrPatchAre405AtOnce) {
     EXPECT_EQ(rawStatus(answer), 405) << wrong.method << " " << wrong.path << ": " << answer;
     EXPECT_EQ(rawHeader(answer, "Allow"), wrong.allow) << wrong.method << " " << wrong.path;
     EXPECT_EQ(rawHeader(answer, "Content-Type"), "application/json") << answer;
-    EXPECT_EQ(rawError(answer)["code"], "method_not_allowed")
-        << answer;
+    EXPECT_EQ(rawError(answer)["code"], "method_not_allowed") << answer;
   }
   const std::string nothing = exchange("PUT", "/api/nothing");
   EXPECT_EQ(rawStatus(nothing), 404) << nothing;

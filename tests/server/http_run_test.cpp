@@ -1,9 +1,8 @@
 // The REST API over real HTTP with live `mini` runs: create, watch (camera, depth, state, tree,
 // events), pause/resume, the operator's error paths and answers, the finished run's report and
 // store rows, stopping, the active-run limit.
-#include <opencv2/imgcodecs.hpp>
-
 #include <cstring>
+#include <opencv2/imgcodecs.hpp>
 
 #include "tests/server/server_fixture.h"
 
@@ -306,8 +305,7 @@ TEST(HttpRun, HeldEventStreamsAndSlowClientsLeaveTheServerAnswering) {
   httplib::Client client = server.client();
   const std::string id = createRun(client, "web");
   ASSERT_FALSE(id.empty());
-  const std::string events =
-      "GET /api/runs/" + id + "/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+  const std::string events = "GET /api/runs/" + id + "/events HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
   std::vector<std::unique_ptr<RawConnection>> streams;
   int open = 0;
   int refused = 0;
@@ -323,8 +321,7 @@ TEST(HttpRun, HeldEventStreamsAndSlowClientsLeaveTheServerAnswering) {
     } else if (status == 429) {
       ++refused;
       const std::string answer = stream->readUntil("}}");
-      EXPECT_EQ(rawError(answer)["code"], "too_many_streams")
-          << answer;
+      EXPECT_EQ(rawError(answer)["code"], "too_many_streams") << answer;
       EXPECT_FALSE(rawHeader(answer, "Retry-After").empty()) << answer;
     } else {
       ADD_FAILURE() << "stream " << i << ": " << head;
@@ -338,7 +335,8 @@ TEST(HttpRun, HeldEventStreamsAndSlowClientsLeaveTheServerAnswering) {
   std::vector<std::unique_ptr<RawConnection>> slow;
   for (int i = 0; i < 60; ++i) {
     auto connection = std::make_unique<RawConnection>(server.port(), 1.0);
-    ASSERT_TRUE(connection->connected()) << "slow client " << i << ": " << std::strerror(connection->error());
+    ASSERT_TRUE(connection->connected())
+        << "slow client " << i << ": " << std::strerror(connection->error());
     connection->send("GET /api/heal");
     slow.push_back(std::move(connection));
   }
