@@ -14,6 +14,7 @@ add_library(evb_perception STATIC
   simulated_operator.cpp
   tracker.cpp
   tray_map.cpp
+  self_initializer.cpp
 )
 evb_warnings(evb_perception)
 # ViSP 3.5's headers do not compile as C++20 (template-id constructors in vpArray2D): this library

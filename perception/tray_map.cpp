@@ -73,6 +73,12 @@ int TrayMap::index(const Eigen::Vector2d& p_W) const {
   return row * columns_ + column;
 }
 
+std::optional<double> TrayMap::heightAt(const Eigen::Vector2d& p_W) const {
+  const int i = index(p_W);
+  if (i < 0 || observed_[static_cast<std::size_t>(i)] == 0) return std::nullopt;
+  return height_m_[static_cast<std::size_t>(i)];
+}
+
 Eigen::Vector2d TrayMap::cellCenter(int column, int row) const {
   return origin_W_ + config_.cell_m * Eigen::Vector2d(column + 0.5, row + 0.5);
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -74,7 +75,13 @@ class TrayMap {
   double unobservedAreaInView(const Eigen::Isometry3d& X_WC,
                               const sim::CameraIntrinsics& intrinsics, double margin_px) const;
 
+  /// The height above the floor the map knows at p_W: nothing where it never saw the floor or
+  /// outside the mapped floor.
+  std::optional<double> heightAt(const Eigen::Vector2d& p_W) const;
+
   double observedFraction() const;
+  const TrayFloor& floor() const { return floor_; }
+  double cellSize() const { return config_.cell_m; }
   int columns() const { return columns_; }
   int rows() const { return rows_; }
 

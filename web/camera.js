@@ -1,6 +1,7 @@
 // The camera view and the operator panel: the live image; when the tracker asks, which class and
 // which point to click next, the clicks as markers, undo/clear/submit, then the overlay with
-// Accept / Retry.
+// Accept / Retry. In assist mode the robot's own proposal arrives already drawn: Accept it, or
+// Retry to click the points yourself.
 import {getImage, getJson, postJson, ApiError} from './api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -70,11 +71,18 @@ export class CameraView {
         const picture = await getImage(answer.picture_url).catch(() => null);
         if (picture) $('op-picture').src = URL.createObjectURL(picture.blob);
         if (answer.last_rejection) this.showRejection(answer.last_rejection);
+        if (answer.proposed && answer.last_outcome) await this.showProposal(answer.last_outcome);
       } else {
         this.request = answer;
       }
       this.render();
     } catch (error) { /* the run ended or is not live: nothing to answer */ }
+  }
+
+  // The robot's proposal, shown as a tracked outcome: Accept takes it, Retry lets you click.
+  async showProposal(outcome) {
+    const overlay = await getImage(outcome.overlay_url).catch(() => null);
+    this.outcome = {...outcome, proposed: true, overlay: overlay ? overlay.bitmap : null};
   }
 
   onClick(event) {
@@ -168,9 +176,12 @@ export class CameraView {
     $('op-result').hidden = !this.outcome;
     if (this.outcome) {
       const o = this.outcome;
-      $('op-quality').textContent = o.accepted
-        ? `Tracked: projection error ${Number(o.projection_error_deg).toFixed(1)} deg, ` +
-          `valid edges ${(100 * Number(o.valid_edge_share)).toFixed(0)} %. Accept if the outline fits.`
+      const quality = `projection error ${Number(o.projection_error_deg).toFixed(1)} deg, ` +
+          `valid edges ${(100 * Number(o.valid_edge_share)).toFixed(0)} %`;
+      $('op-quality').textContent = o.proposed
+        ? `The robot found this ${request.class} (${quality}). Accept if the outline fits, ` +
+          'or Retry to click its points.'
+        : o.accepted ? `Tracked: ${quality}. Accept if the outline fits.`
         : 'The tracker rejected these points: retry.';
       $('op-accept').disabled = !o.accepted;
     }

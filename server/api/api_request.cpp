@@ -228,14 +228,14 @@ RunConfig parseRunConfig(const std::string& body, const std::vector<std::string>
   config.scenario = *scenario;
   if (auto seed = unsignedField(doc, "seed")) config.seed = *seed;
   if (auto mode = stringField(doc, "operator")) {
-    if (*mode == "web") {
-      config.operator_mode = OperatorMode::kWeb;
-    } else if (*mode == "auto") {
-      config.operator_mode = OperatorMode::kAuto;
-    } else {
+    const std::optional<OperatorMode> parsed = mission::parseOperatorMode(*mode);
+    if (!parsed) {
       throw ApiError(422, "invalid_value",
-                     "'operator' must be \"web\" or \"auto\", not \"" + *mode + "\"", "/operator");
+                     "'operator' must be one of " + std::string(mission::operatorModeWords()) +
+                         " (or \"auto\" for \"sim\"), not \"" + *mode + "\"",
+                     "/operator");
     }
+    config.operator_mode = *parsed;
   }
   if (auto factor = numberField(doc, "realtime_factor")) {
     if (*factor < 0.0 || *factor > 100.0) {

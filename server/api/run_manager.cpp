@@ -147,7 +147,7 @@ std::string RunManager::create(RunConfig config) {
   RunRecord record;
   record.scenario = config.scenario;
   record.seeds = {config.seed};
-  record.operator_mode = config.operator_mode == OperatorMode::kWeb ? "web" : "auto";
+  record.operator_mode = std::string(mission::toString(config.operator_mode));
   record.realtime_factor = config.realtime_factor;
   record.operator_fault_probability = config.operator_fault_probability;
   record.source = "serve";

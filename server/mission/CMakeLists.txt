@@ -1,6 +1,7 @@
 # evb_mission: the composition root. The Robot implementation over a robot I/O seam, the operator
 # desk, the simulated operator, the environment and the run loop; the report of a trial.
 add_library(evb_mission STATIC
+  operator_mode.cpp
   seed_streams.cpp
   sim_robot_io.cpp
   operator_desk.cpp

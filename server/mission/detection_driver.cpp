@@ -16,13 +16,16 @@ namespace evb::mission {
 DetectionDriver::DetectionDriver(RobotIo& io, perception::Tracker& tracker,
                                  const planning::Kinematics& kinematics,
                                  const NavigationDriver& nav, PartSearch& search,
-                                 PartLedger& ledger, int max_operator_answers)
+                                 PartLedger& ledger, int max_operator_answers,
+                                 OperatorMode mode)
     : io_(io),
       tracker_(tracker),
       kinematics_(kinematics),
       nav_(nav),
       search_(search),
       ledger_(ledger),
+      mode_(mode),
+      self_init_(tracker),
       desk_(tracker, max_operator_answers,
             DeskHooks{[this] { return io_.time(); },
                       [this]() -> const sim::RgbdFrame& { return capture(); },
@@ -69,24 +72,72 @@ void DetectionDriver::search(sim::PartClass part_class) {
         view_point + "; the depth image shows nothing of its size and height)");
     return;
   }
+  if (robotSelfInitialises(mode_)) {
+    const perception::SelfInitResult result =
+        self_init_.initialise(frame, X_WC, search_.trayMap(), part_class);
+    ++self_init_attempts_;
+    self_init_ms_ += result.elapsed_ms;
+    if (result.accepted) {
+      if (mode_ == OperatorMode::kAssist) {
+        // A person confirms what the robot found: one click when it is right.
+        TrackingOutcome proposal;
+        proposal.accepted = true;
+        proposal.X_CO = result.track.X_CO;
+        proposal.X_WO = result.X_WO;
+        proposal.projection_error_deg = result.track.projection_error_deg;
+        proposal.valid_edge_share = result.track.valid_edge_share;
+        proposal.overlay_png = tracker_.overlayPng(frame, part_class, result.track.X_CO);
+        desk_.propose(part_class, frame, std::move(proposal));
+        return;
+      }
+      ++self_initialisations_;
+      missionLog()->debug("t={:.1f}s: self-initialised a {} ({} hypotheses, {} tracked, {:.1f} ms)",
+                          io_.time(), sim::toString(part_class), result.hypotheses,
+                          result.tracked, result.elapsed_ms);
+      detected(part_class, result.X_WO, io_.time());
+      return;
+    }
+    const std::string view_point = search_.nearestViewPoint(nav_.estimate());
+    missionLog()->debug("t={:.1f}s: self-initialisation near {}: {}", io_.time(), view_point,
+                        result.reason);
+    // A part cut by the image's edge, or nothing of its size in view, is for another view point
+    // to show; a person is asked only about a part the robot sees whole but cannot resolve, or
+    // once every view point was searched in vain.
+    const bool person_may_help = result.tracked > 0 || !search_.trustsTrayMap(part_class);
+    if (mode_ == OperatorMode::kNone || !person_may_help) {
+      search_.exhaust(view_point, part_class);
+      progress_ = skills::Progress::failed("not_detected: " + result.reason + " (near " +
+                                           view_point + ")");
+      return;
+    }
+    ++operator_fallbacks_;
+  }
   desk_.open(part_class, frame);
+}
+
+void DetectionDriver::detected(sim::PartClass part_class, const Eigen::Isometry3d& X_WO,
+                               double request_time_s) {
+  detection_.part_class = part_class;
+  detection_.X_WO = X_WO;
+  detection_.part_id = ledger_.nameDetected(part_class, X_WO);
+  missionLog()->debug("t={:.1f}s: detected {} near {}", io_.time(), detection_.part_id,
+                      search_.nearestViewPoint(nav_.estimate()));
+  if (!detection_.part_id.empty()) {
+    PartLog& log = ledger_.log(detection_.part_id);
+    ++log.detections;
+    if (log.first_request_time_s < 0) log.first_request_time_s = request_time_s;
+  }
+  progress_ = skills::Progress::succeeded();
 }
 
 void DetectionDriver::onVerdict(const DeskVerdict& verdict) {
   const std::string class_name(sim::toString(verdict.part_class));
   switch (verdict.kind) {
     case DeskVerdict::Kind::kAccepted: {
-      detection_.part_class = verdict.part_class;
-      detection_.X_WO = verdict.X_WO;
-      detection_.part_id = ledger_.nameDetected(verdict.part_class, verdict.X_WO);
-      missionLog()->debug("t={:.1f}s: detected {} near {}", io_.time(), detection_.part_id,
-                          search_.nearestViewPoint(nav_.estimate()));
-      if (!detection_.part_id.empty()) {
-        PartLog& log = ledger_.log(detection_.part_id);
-        ++log.detections;
-        if (log.first_request_time_s < 0) log.first_request_time_s = verdict.request_open_time_s;
-      }
-      progress_ = skills::Progress::succeeded();
+      // A proposal accepted as it was is the robot's own initialisation; after clicks it is
+      // the person's.
+      if (verdict.from_proposal) ++self_initialisations_;
+      detected(verdict.part_class, verdict.X_WO, verdict.request_open_time_s);
       return;
     }
     case DeskVerdict::Kind::kDeclined: {

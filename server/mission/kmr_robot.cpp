@@ -5,6 +5,7 @@
 #include "server/mission/mission_log.h"
 #include "server/mission/part_ledger.h"
 #include "server/mission/robot_io.h"
+#include "sim/profile.h"
 
 namespace evb::mission {
 namespace {
@@ -32,7 +33,7 @@ KmrRobot::KmrRobot(RobotIo& io, const CellKnowledge& cell, const SeedStreams& se
       grasp_(io, arm_, planners_, navigation_, search_, ledger, held_),
       place_(cell.scenario, io, arm_, planners_, navigation_, ledger, held_),
       detection_(io, *tracker_, planners_.kinematics(), navigation_, search_, ledger,
-                 options.max_operator_answers) {
+                 options.max_operator_answers, options.operator_mode) {
   navigation_.relocalise(scenario_.start_pose, 0.05, 0.03);
 }
 
@@ -40,6 +41,7 @@ KmrRobot::~KmrRobot() = default;
 
 void KmrRobot::update() {
   navigation_.update();
+  const sim::ProfileScope timed(sim::ProfileSection::kArmControl);
   arm_.update();
   grasp_.watchHeldPart();
 }
@@ -148,6 +150,7 @@ void KmrRobot::startDetection(sim::PartClass part_class,
                               const std::optional<skills::Detection>& prior) {
   attribution_.detection_noted = false;
   attribution_.refining = prior.has_value();
+  const sim::ProfileScope timed(sim::ProfileSection::kPerception);
   detection_.start(part_class, prior);
 }
 

@@ -12,6 +12,7 @@
 #include "server/mission/arm_executor.h"
 #include "server/mission/arm_planners.h"
 #include "server/mission/detection_driver.h"
+#include "server/mission/operator_mode.h"
 #include "server/mission/grasp_task.h"
 #include "server/mission/held_part.h"
 #include "server/mission/navigation_driver.h"
@@ -30,6 +31,8 @@ class PartLedger;
 struct KmrRobotOptions {
   std::string models_dir;               // the tracker's CAD models (assets/models)
   int max_operator_answers = 5;         // answers per detection before DetectObject fails
+  // Who initialises the tracker: the robot itself first (none, sim, assist) or a person only (web).
+  OperatorMode operator_mode = OperatorMode::kSim;
   double arm_plan_time_limit_s = 60.0;  // a guard only (see ArmPlannersOptions)
   NavigationDriverOptions navigation;
 };
@@ -89,6 +92,7 @@ class KmrRobot final : public skills::Robot {
   NavigationDriver& navigation() { return navigation_; }
   const NavigationDriver& navigation() const { return navigation_; }
   const DetectionDriver& detectionDriver() const { return detection_; }
+  const ArmExecutor& armExecutor() const { return arm_; }
   const perception::Tracker& tracker() const { return *tracker_; }
   /// "navigating", the arm's activity, "waiting for the operator" or "idle".
   std::string currentActivity() const;

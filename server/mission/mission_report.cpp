@@ -44,6 +44,7 @@ std::vector<std::string> classesInOrder(const MissionReport& report) {
 std::string toJson(const MissionReport& report, int indent) {
   nlohmann::ordered_json root;
   root["scenario"] = report.scenario;
+  if (!report.operator_mode.empty()) root["operator"] = report.operator_mode;
   root["seeds"] = nlohmann::ordered_json::array();
   root["trials"] = nlohmann::ordered_json::array();
   int placed = 0;
@@ -63,6 +64,9 @@ std::string toJson(const MissionReport& report, int indent) {
     t["operator_faults"] = trial.operator_faults;
     t["operator_faults_accepted"] = trial.operator_faults_accepted;
     t["searches_ended_by_depth"] = trial.searches_ended_by_depth;
+    t["self_init_attempts"] = trial.self_init_attempts;
+    t["self_initialisations"] = trial.self_initialisations;
+    t["operator_fallbacks"] = trial.operator_fallbacks;
     t["classes"] = nlohmann::ordered_json::object();
     for (const auto& [name, result] : trial.classes) {
       t["classes"][name] = {
@@ -110,8 +114,10 @@ std::string formatResultsTable(const MissionReport& report) {
   std::string out;
   char line[256];
   const auto add = [&out, &line](int n) { out.append(line, std::min<int>(n, sizeof line - 1)); };
-  add(std::snprintf(line, sizeof line, "scenario %s, %zu trial(s)\n", report.scenario.c_str(),
-                    report.trials.size()));
+  add(std::snprintf(line, sizeof line, "scenario %s, %zu trial(s)%s%s\n",
+                    report.scenario.c_str(), report.trials.size(),
+                    report.operator_mode.empty() ? "" : ", operator ",
+                    report.operator_mode.c_str()));
   add(std::snprintf(line, sizeof line, "%-16s %8s %8s %9s %14s\n", "class", "placed", "total",
                     "success", "time (min)"));
   int placed_all = 0;
@@ -140,15 +146,15 @@ std::string formatResultsTable(const MissionReport& report) {
   add(std::snprintf(line, sizeof line, "%-16s %8d %8d %8.1f%% %7.2f +- %4.2f\n", "total",
                     placed_all, total_all, total_all > 0 ? 100.0 * placed_all / total_all : 0.0,
                     sim.mean, sim.std));
-  add(std::snprintf(line, sizeof line, "\n%6s %12s %14s %12s %10s %10s %8s %10s\n", "seed",
-                    "sim (min)", "operator (min)", "wall (s)", "requests", "rejected", "faults",
-                    "let pass"));
+  add(std::snprintf(line, sizeof line, "\n%6s %10s %14s %9s %9s %9s %9s %9s %7s %9s\n",
+                    "seed", "sim (min)", "operator (min)", "wall (s)", "self-init", "fallback",
+                    "requests", "rejected", "faults", "let pass"));
   for (const TrialResult& trial : report.trials) {
-    add(std::snprintf(line, sizeof line, "%6llu %12.2f %14.2f %12.1f %10d %10d %8d %10d\n",
+    add(std::snprintf(line, sizeof line, "%6llu %10.2f %14.2f %9.1f %9d %9d %9d %9d %7d %9d\n",
                       static_cast<unsigned long long>(trial.seed), trial.sim_time_s / 60.0,
-                      trial.operator_time_s / 60.0, trial.wall_time_s, trial.operator_requests,
-                      trial.operator_rejections, trial.operator_faults,
-                      trial.operator_faults_accepted));
+                      trial.operator_time_s / 60.0, trial.wall_time_s, trial.self_initialisations,
+                      trial.operator_fallbacks, trial.operator_requests, trial.operator_rejections,
+                      trial.operator_faults, trial.operator_faults_accepted));
   }
   return out;
 }

@@ -40,6 +40,9 @@ struct TrialResult {
   int operator_faults = 0;           // wrong answers the simulated operator gave
   int operator_faults_accepted = 0;  // of those, let through by the quality gate
   int searches_ended_by_depth = 0;   // searches ended by the depth image, without the operator
+  int self_init_attempts = 0;        // searches where the robot tried to initialise by itself
+  int self_initialisations = 0;      // of those, detections it made by itself (assist: accepted)
+  int operator_fallbacks = 0;        // of those, where it found nothing and asked a person
   std::map<std::string, ClassResult> classes;
   std::vector<PartResult> parts;
 };
@@ -47,6 +50,7 @@ struct TrialResult {
 /// All trials of one `evbsort run` (or one server run).
 struct MissionReport {
   std::string scenario;
+  std::string operator_mode;  // none | sim | web | assist
   std::vector<std::string> class_order;  // the collection order, for printing
   std::vector<TrialResult> trials;
 };

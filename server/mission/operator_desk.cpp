@@ -36,6 +36,16 @@ void OperatorDesk::openOn(sim::PartClass part_class, const sim::RgbdFrame& frame
                       request_.request_id, sim::toString(part_class), request_.frame_number);
 }
 
+void OperatorDesk::propose(sim::PartClass part_class, const sim::RgbdFrame& frame,
+                           TrackingOutcome proposal) {
+  answers_ = 0;
+  openOn(part_class, frame, std::nullopt);
+  state_ = State::kAwaitingAcceptance;
+  request_.awaiting_acceptance = true;
+  request_.proposed = true;
+  last_outcome_ = std::move(proposal);
+}
+
 void OperatorDesk::cancel() {
   state_ = State::kIdle;
   request_ = OperatorRequest{};
@@ -105,6 +115,7 @@ void OperatorDesk::accept() {
   verdict.part_class = request_.part_class;
   verdict.X_WO = last_outcome_->X_WO;
   verdict.request_open_time_s = request_open_time_s_;
+  verdict.from_proposal = request_.proposed;
   finish(std::move(verdict));
 }
 
@@ -128,6 +139,7 @@ TrackingOutcome OperatorDesk::track(const std::vector<sim::ImagePoint>& points, 
     request_.last_rejection = outcome.rejection_reason;
   }
   request_.awaiting_acceptance = outcome.accepted;
+  request_.proposed = false;
   last_outcome_ = outcome;
   return outcome;
 }

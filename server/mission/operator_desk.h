@@ -28,6 +28,7 @@ struct OperatorRequest {
   std::string picture_path;                   // PNG of the class with its points marked
   std::optional<std::string> last_rejection;  // why the previous answer was rejected
   bool awaiting_acceptance = false;           // the tracked pose waits for Accept or new clicks
+  bool proposed = false;  // the pose waiting is the robot's own proposal, not from clicks
 };
 
 /// The tracker's answer to a set of clicks.
@@ -55,6 +56,7 @@ struct DeskVerdict {
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // kAccepted
   std::string reason;                                      // kGaveUp
   double request_open_time_s = 0.0;
+  bool from_proposal = false;  // kAccepted: the robot's proposal, accepted without clicks
 };
 
 /// What the desk needs from the robot.
@@ -77,6 +79,9 @@ class OperatorDesk {
   /// Opens a request for the class on `frame` (which the desk keeps referring to; it must stay
   /// alive and unchanged until the next capture), counting the answers anew.
   void open(sim::PartClass part_class, const sim::RgbdFrame& frame);
+  /// Opens a request whose pose the robot proposes (it passed the quality gate): a person
+  /// accepts it, or clicks the init points to correct it. Counts as a request.
+  void propose(sim::PartClass part_class, const sim::RgbdFrame& frame, TrackingOutcome proposal);
   /// Ends any request without a verdict (the tree halted the detection).
   void cancel();
 
@@ -85,6 +90,8 @@ class OperatorDesk {
   std::optional<OperatorRequest> request() const;
   const sim::RgbdFrame* frame() const { return frame_; }
   double requestOpenTimeS() const { return request_open_time_s_; }
+  /// The pose last tracked or proposed on the open request, with its overlay.
+  const std::optional<TrackingOutcome>& lastOutcome() const { return last_outcome_; }
 
   /// A person's clicks on the request's frame: tracked, shown with an overlay. A rejected pose
   /// leaves the request open for new clicks. Throws OperatorStateError (no request, stale frame)

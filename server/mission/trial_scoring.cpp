@@ -21,6 +21,9 @@ TrialResult scoreTrial(const mission::SimulatedTrial& simulated, std::uint64_t s
   trial.operator_faults = simulated.person().faults();
   trial.operator_faults_accepted = simulated.person().faultsAccepted();
   trial.searches_ended_by_depth = robot.detectionDriver().searchesEndedByDepth();
+  trial.self_init_attempts = robot.detectionDriver().selfInitAttempts();
+  trial.self_initialisations = robot.detectionDriver().selfInitialisations();
+  trial.operator_fallbacks = robot.detectionDriver().operatorFallbacks();
   const std::vector<sim::PartState> parts = world.partStates();
   const std::vector<sim::PartScore> scores =
       sim::scoreParts(world.scenario(), world.catalog(), parts);

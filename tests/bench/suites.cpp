@@ -7,7 +7,11 @@ const std::vector<Suite>& allSuites() {
   static const std::vector<Suite> suites = {
       {"bt", &runBtBench},
       {"sensors", &runSensorsBench},
-      {"perception", &runPerceptionBench},
+      {"perception",
+       [](const Options& options, std::vector<Figure>& figures) {
+         runPerceptionBench(options, figures);
+         runSelfInitBench(options, figures);
+       }},
       {"arm", &runArmBench},
       {"nav", &runNavBench},
       {"sim", &runSimBench},

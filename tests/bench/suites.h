@@ -10,6 +10,7 @@ namespace evb::bench {
 void runBtBench(const Options& options, std::vector<Figure>& figures);
 void runSensorsBench(const Options& options, std::vector<Figure>& figures);
 void runPerceptionBench(const Options& options, std::vector<Figure>& figures);
+void runSelfInitBench(const Options& options, std::vector<Figure>& figures);
 void runArmBench(const Options& options, std::vector<Figure>& figures);
 void runNavBench(const Options& options, std::vector<Figure>& figures);
 void runNavWorldBench(const Options& options, std::vector<Figure>& figures);

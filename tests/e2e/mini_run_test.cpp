@@ -1,31 +1,48 @@
-// The whole mission, headless, on the mini scenario (one part per class): every part must end in
-// its own bin, and the same seed must give the same report.
+// The whole mission, headless, on the mini scenario (one part per class), in each operator mode a
+// headless run can have: every part must end in its own bin.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "server/mission/run.h"
 
 namespace evb::server {
 namespace {
 
-TrialResult runMini(std::uint64_t seed, double operator_faults = 0.0) {
+// A web-mode run stands for a person answering every request through the page; here the
+// simulated person answers each one as soon as it is pending.
+TrialResult runMini(std::uint64_t seed, OperatorMode mode, double operator_faults = 0.0) {
   RunConfig config;
   config.scenario = "mini";
   config.seed = seed;
   config.operator_fault_probability = operator_faults;
-  config.operator_mode = OperatorMode::kAuto;
+  config.operator_mode = mode;
   config.source_root = EVB_SOURCE_ROOT;
   Run run("e2e", config);
   run.start();
+  if (mode == OperatorMode::kWeb) {
+    while (true) {
+      const RunStatus status = run.snapshot()->status;
+      if (status != RunStatus::kRunning && status != RunStatus::kCreated) break;
+      if (run.pendingOperatorRequest()) {
+        try {
+          run.answerOperatorAutomatically();
+        } catch (const RunStateError&) {
+          // The request ended between the two calls.
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
   run.wait();
   const auto snapshot = run.snapshot();
   EXPECT_EQ(snapshot->status, RunStatus::kFinished) << snapshot->failure.value_or("");
   return run.trialResult();
 }
 
-TEST(MiniMission, EveryPartEndsInItsOwnBin) {
-  const TrialResult trial = runMini(1);
+void expectAllPlaced(const TrialResult& trial) {
   ASSERT_EQ(trial.parts.size(), 4u);
   for (const PartResult& part : trial.parts) {
     EXPECT_EQ(part.outcome, "placed") << part.id << " after " << part.attempts << " attempts";
@@ -35,17 +52,42 @@ TEST(MiniMission, EveryPartEndsInItsOwnBin) {
     EXPECT_EQ(result.placed, result.total) << name;
     EXPECT_GT(result.time_s, 0.0) << name;
   }
-  // Each detection charges the simulated operator's reaction time.
-  EXPECT_GE(trial.operator_requests, 4);
-  EXPECT_GE(trial.operator_time_s, 8.0 * trial.operator_requests - 1e-6);
   EXPECT_LT(trial.sim_time_s, 15 * 60.0);
+}
+
+TEST(MiniMission, TheRobotAloneInitialisesEveryPartItself) {
+  const TrialResult trial = runMini(1, OperatorMode::kNone);
+  expectAllPlaced(trial);
+  EXPECT_EQ(trial.operator_requests, 0);
+  EXPECT_DOUBLE_EQ(trial.operator_time_s, 0.0);
+  EXPECT_GE(trial.self_initialisations, 4);
+  EXPECT_EQ(trial.operator_fallbacks, 0);
+}
+
+TEST(MiniMission, TheSimulatedPersonIsAskedOnlyWhereTheRobotFoundNothing) {
+  const TrialResult trial = runMini(1, OperatorMode::kSim);
+  expectAllPlaced(trial);
+  EXPECT_GE(trial.self_initialisations, 4);
+  // Every request is a fallback.
+  EXPECT_EQ(trial.operator_requests, trial.operator_fallbacks);
+}
+
+TEST(MiniMission, EveryPartEndsInItsOwnBinWhenAPersonAnswersEveryRequest) {
+  const TrialResult trial = runMini(1, OperatorMode::kWeb);
+  expectAllPlaced(trial);
+  // A person initialised every part (answered at once here, so little operator time); the
+  // robot did not try itself.
+  EXPECT_GE(trial.operator_requests, 4);
+  EXPECT_GT(trial.operator_time_s, 0.0);
+  EXPECT_EQ(trial.self_init_attempts, 0);
+  EXPECT_EQ(trial.self_initialisations, 0);
   EXPECT_EQ(trial.operator_faults, 0);
 }
 
 // Half of the simulated operator's answers are wrong (points swapped, on another part, one left
 // out, off the corners): the quality gate must reject each one and the request be asked again.
 TEST(MiniMission, EveryWrongAnswerIsCaughtAndAskedAgain) {
-  const TrialResult trial = runMini(2, 0.5);
+  const TrialResult trial = runMini(2, OperatorMode::kWeb, 0.5);
   EXPECT_GE(trial.operator_faults, 2);
   EXPECT_EQ(trial.operator_faults_accepted, 0);
   EXPECT_GE(trial.operator_rejections, trial.operator_faults);

@@ -37,9 +37,11 @@ evb_add_fuzz_target(fuzz_scenario
   SOURCES fuzz_scenario.cpp
           ${CMAKE_SOURCE_DIR}/sim/scenario.cpp ${CMAKE_SOURCE_DIR}/sim/part_catalog.cpp
           ${CMAKE_SOURCE_DIR}/sim/robot_model.cpp ${CMAKE_SOURCE_DIR}/sim/detail/json_reader.cpp
+          ${CMAKE_SOURCE_DIR}/sim/lighting.cpp
   LIBS evb_sim_types ${urdfdom_LIBRARIES} nlohmann_json::nlohmann_json
   SEEDS ${CMAKE_SOURCE_DIR}/assets/scenarios)
 target_include_directories(fuzz_scenario SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS})
 evb_add_fuzz_target(fuzz_api_request
   SOURCES fuzz_api_request.cpp ${CMAKE_SOURCE_DIR}/server/api/api_request.cpp
+          ${CMAKE_SOURCE_DIR}/server/mission/operator_mode.cpp
   LIBS evb_sim_types nlohmann_json::nlohmann_json)

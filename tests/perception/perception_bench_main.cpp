@@ -1,5 +1,5 @@
 // evb_perception_bench: runs the perception benchmark suite alone and prints its figures (the same
-// suite build/evbsort-bench runs). Usage: evb_perception_bench [--quick]
+// suite build/evbsort-bench runs). Usage: evb_perception_bench [--quick] [--self-init]
 #include <cstdio>
 #include <cstring>
 
@@ -7,11 +7,15 @@
 
 int main(int argc, char** argv) {
   evb::bench::Options options;
-  options.quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  for (int i = 1; i < argc; ++i) options.quick |= std::strcmp(argv[i], "--quick") == 0;
   options.source_root = EVB_SOURCE_ROOT;
   std::vector<evb::bench::Figure> figures;
   try {
-    evb::bench::runPerceptionBench(options, figures);
+    // --self-init: only the self-initialisation figures (the tracker's take minutes).
+    bool self_init_only = false;
+    for (int i = 1; i < argc; ++i) self_init_only |= std::strcmp(argv[i], "--self-init") == 0;
+    if (!self_init_only) evb::bench::runPerceptionBench(options, figures);
+    evb::bench::runSelfInitBench(options, figures);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -227,6 +227,53 @@ TEST(HttpRun, AWebOperatorRunIsWatchedAnsweredAndRecorded) {
   EXPECT_EQ(errorOf(stop)["code"], "run_ended");
 }
 
+// Assist mode: the robot proposes each part's pose and a person only confirms it. The client
+// here never clicks: it accepts what is proposed, after checking the proposal's overlay exists;
+// a request for clicks (the robot found nothing it could resolve) goes to the simulated person.
+TEST(HttpRun, AnAssistRunGoesToTheEndOnAcceptsAlone) {
+  TestServer server;
+  httplib::Client client = server.client();
+  const std::string id = createRun(client, "assist");
+  ASSERT_FALSE(id.empty());
+  const std::string run = "/api/runs/" + id;
+  EXPECT_EQ(bodyOf(client.Get(run.c_str()))["operator"], "assist");
+  int accepted = 0, asked_for_clicks = 0;
+  const bool ended = waitFor(
+      [&] {
+        const std::string status = statusOf(client, id);
+        if (status != "running" && status != "created") return true;
+        const json request = bodyOf(client.Get((run + "/operator").c_str()));
+        if (!request.value("pending", false)) return false;
+        if (!request.value("proposed", false)) {
+          ++asked_for_clicks;
+          client.Post((run + "/operator/auto").c_str(), "", "application/json");
+          return false;
+        }
+        EXPECT_TRUE(request.value("awaiting_acceptance", false)) << request.dump();
+        EXPECT_TRUE(request["last_outcome"].value("accepted", false)) << request.dump();
+        httplib::Result overlay = client.Get((run + "/operator/overlay.png").c_str());
+        EXPECT_TRUE(overlay && overlay->status == 200);
+        httplib::Result accept =
+            client.Post((run + "/operator/accept").c_str(), "", "application/json");
+        if (accept && accept->status == 200) ++accepted;
+        return false;
+      },
+      150.0);
+  ASSERT_TRUE(ended);
+  EXPECT_TRUE(waitFor([&] { return statusOf(client, id) == "finished"; }, 10.0));
+  const json report = bodyOf(client.Get((run + "/report").c_str()));
+  ASSERT_EQ(report["trials"].size(), 1u) << report.dump();
+  EXPECT_EQ(report["summary"]["placed"], report["summary"]["total"]) << report.dump();
+  // A person waits in real time, so the run's timing differs from a headless one; at most one
+  // part may have needed the person's clicks (a fallback), every other one only an accept.
+  EXPECT_LE(asked_for_clicks, 1);
+  EXPECT_GE(accepted, 3);
+  const json& trial = report["trials"][0];
+  EXPECT_EQ(trial["self_initialisations"], accepted);
+  EXPECT_EQ(trial["operator_fallbacks"], asked_for_clicks);
+  EXPECT_EQ(trial["operator_requests"], accepted + asked_for_clicks);
+}
+
 TEST(HttpRun, StoppedRunsAreRecordedAndTheActiveRunLimitHolds) {
   const std::string db = tempPath("stop");
   std::string first;
