@@ -6,6 +6,7 @@ add_library(evb_planning STATIC)
 target_sources(evb_planning PRIVATE
   arm_types.cpp
   kinematics.cpp
+  collision_primitives.cpp
   collision_model.cpp
   arm_planner.cpp
   part_geometry.cpp

@@ -542,23 +542,25 @@ ArmPlanResult ArmPlanner::planCartesian(const CartesianRequest& request) const {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.translation() = p0 + t * (p1 - p0);
     X.linear() = r0.slerp(t, r1).toRotationMatrix();
+    const auto stop = [&](ArmFailure reason, std::string message) {
+      ArmPlanResult out = failure(reason, std::move(message), t0);
+      if (request.keep_valid_prefix) out.path = std::move(result.path);
+      return out;
+    };
     const IkResult r = kin.solveIk(X, q, ik);
     if (!r.ok)
-      return failure(ArmFailure::kNoIk,
-                     "Cartesian line leaves the workspace at " + std::to_string(t * length) + " m",
-                     t0);
+      return stop(ArmFailure::kNoIk,
+                  "Cartesian line leaves the workspace at " + std::to_string(t * length) + " m");
     if ((r.q - q).cwiseAbs().maxCoeff() > request.max_joint_step_rad)
-      return failure(ArmFailure::kCartesianPathBlocked,
-                     "Cartesian line needs a joint jump (singularity or limit) at " +
-                         std::to_string(t * length) + " m",
-                     t0);
+      return stop(ArmFailure::kCartesianPathBlocked,
+                  "Cartesian line needs a joint jump (singularity or limit) at " +
+                      std::to_string(t * length) + " m");
     // The stricter of the two ends' rules applies to a segment that crosses the zone border.
     const CheckOptions& c = checkAt(request.contact_at_start ? double(i - 1) / n : t);
     if (!isSegmentValid(q, r.q, c, step_m))
-      return failure(ArmFailure::kCartesianPathBlocked,
-                     "Cartesian line blocked at " + std::to_string(t * length) +
-                         " m: " + contactText(model_, r.q, c),
-                     t0);
+      return stop(ArmFailure::kCartesianPathBlocked, "Cartesian line blocked at " +
+                                                         std::to_string(t * length) +
+                                                         " m: " + contactText(model_, r.q, c));
     q = r.q;
     result.path.push_back(q);
   }

@@ -70,6 +70,9 @@ struct CartesianRequest {
   bool contact_at_start = false;
   bool contact_at_goal = false;
   double contact_zone_m = 0.03;
+  /// On a blocked line, keep in the result's path the valid part from the start (the failure is
+  /// still reported): how far a line gets is an answer of its own (e.g. how low into a bin).
+  bool keep_valid_prefix = false;
 };
 
 /// Plans arm motions on a CollisionModel (held by reference; it must outlive the planner and keep

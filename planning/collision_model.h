@@ -1,8 +1,10 @@
 // The robot-and-world collision model of the arm planners (FCL behind a pimpl): robot links from
-// the URDF, an optional held part on the cup, and the static scene and parts as obstacles.
+// the URDF, an optional held part on the cup, and the static scene and parts as obstacles; fast
+// conservative tests (planning/collision_primitives.h) in front of FCL.
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -17,6 +19,16 @@ namespace evb::planning {
 /// Fixed at construction: the safety margin the planners keep to the world.
 struct CollisionOptions {
   double margin_m = 0.01;
+  /// isValid decides with spheres over the cylinders and exact box tests first and asks FCL only
+  /// for the pairs those cannot decide; off: FCL for every pair (the reference, for tests).
+  bool fast_checks = true;
+};
+
+/// How isValid's pair tests were decided since the model was made (diagnostics, benchmarks).
+struct CollisionStats {
+  std::uint64_t queries = 0;      // isValid calls that reached the collision tests
+  std::uint64_t pair_tests = 0;   // shape pairs tested after the bounding-volume cull
+  std::uint64_t exact_pairs = 0;  // pairs the fast tests left to FCL
 };
 
 /// What one query checks. With use_margin the robot and the held part keep margin_m to the world;
@@ -75,6 +87,7 @@ class CollisionModel {
   double heldPartRadius() const;
   /// Number of self-collision pairs checked (all robot pairs minus the allowed list).
   int selfCollisionPairCount() const;
+  const CollisionStats& stats() const;
 
  private:
   struct Impl;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <vector>
 
+#include "sim/profile.h"
+
 namespace evb::planning {
 namespace {
 
@@ -105,6 +107,7 @@ NavUpdate Navigator::beginEscape(double time_s, const sim::Pose2& est, double dt
 }
 
 bool Navigator::plan(double time_s) {
+  const sim::ProfileScope timed(sim::ProfileSection::kNavPlanning);
   const auto t0 = std::chrono::steady_clock::now();
   const sim::Pose2 start = amcl_.estimate();
   PlanResult r = astar_.plan(costmap_, start, goal_);
@@ -200,9 +203,15 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
     fresh.push_back(s);
   }
   // Localise, then update the costmap at the new estimate.
-  amcl_.update(odometry, fresh);
+  {
+    const sim::ProfileScope timed(sim::ProfileSection::kAmcl);
+    amcl_.update(odometry, fresh);
+  }
   const sim::Pose2 est = amcl_.estimate();
-  if (!fresh.empty() && amcl_.initialized()) costmap_.updateFromScans(est, fresh);
+  if (!fresh.empty() && amcl_.initialized()) {
+    const sim::ProfileScope timed(sim::ProfileSection::kCostmap);
+    costmap_.updateFromScans(est, fresh);
+  }
 
   NavUpdate out;
   out.status = status_;
@@ -322,7 +331,10 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
 
   // Track: deform the band against the latest costmap; replan if it broke.
   const auto t0 = std::chrono::steady_clock::now();
-  bool band_ok = band_.update(costmap_, est);
+  bool band_ok = [&] {
+    const sim::ProfileScope timed(sim::ProfileSection::kNavPlanning);
+    return band_.update(costmap_, est);
+  }();
   stats_.max_band_ms = std::max(
       stats_.max_band_ms,
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());

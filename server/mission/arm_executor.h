@@ -39,6 +39,14 @@ class ArmExecutor {
   skills::Progress progress() const { return progress_; }
   bool busy() const { return progress_.isRunning(); }
   const std::string& activity() const { return activity_; }
+  /// The trajectory the arm follows now (first) and those queued after it, for display.
+  std::vector<const sim::JointTrajectory*> plannedTrajectories() const {
+    std::vector<const sim::JointTrajectory*> planned;
+    for (const Step& step : steps_) {
+      if (step.kind == Step::Kind::kTrajectory) planned.push_back(&step.trajectory);
+    }
+    return planned;
+  }
 
  private:
   struct Step {

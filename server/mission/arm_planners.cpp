@@ -2,6 +2,7 @@
 #include "server/mission/arm_planners.h"
 
 #include "server/mission/robot_io.h"
+#include "sim/profile.h"
 
 namespace evb::mission {
 namespace {
@@ -47,6 +48,7 @@ std::optional<sim::JointTrajectory> ArmPlanners::planTo(const sim::ArmConfig& go
                                                         std::string* failure,
                                                         const std::vector<int>& ignored_body_ids,
                                                         planning::ArmFailure* failure_kind) {
+  const sim::ProfileScope timed(sim::ProfileSection::kArmMotionPlanning);
   prepareScene(base);
   planning::ArmPlanRequest request;
   request.start = io_.armJointPositions();

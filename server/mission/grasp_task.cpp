@@ -9,6 +9,7 @@
 #include "server/mission/part_ledger.h"
 #include "server/mission/part_search.h"
 #include "server/mission/robot_io.h"
+#include "sim/profile.h"
 
 namespace evb::mission {
 
@@ -31,13 +32,16 @@ void GraspTask::start(const skills::Detection& target) {
   }
   if (!target.part_id.empty()) ++ledger_.log(target.part_id).attempts;
   const sim::Pose2 base = nav_.estimate();
-  planners_.prepareScene(base);
-  planning::GraspRequest request;
-  request.X_WO = target.X_WO;
-  request.part = planners_.partGeometry(target.part_class);
-  request.part_body_id = planners_.bodyIdOf(target.part_id);
-  request.q_start = io_.armJointPositions();
-  const planning::GraspPlan plan = planners_.grasp().plan(request);
+  const planning::GraspPlan plan = [&] {
+    const sim::ProfileScope timed(sim::ProfileSection::kGraspPlanning);
+    planners_.prepareScene(base);
+    planning::GraspRequest request;
+    request.X_WO = target.X_WO;
+    request.part = planners_.partGeometry(target.part_class);
+    request.part_body_id = planners_.bodyIdOf(target.part_id);
+    request.q_start = io_.armJointPositions();
+    return planners_.grasp().plan(request);
+  }();
   const Eigen::Vector3d p = target.X_WO.translation();
   missionLog()->debug(
       "t={:.1f}s: grasp {} at ({:.4f}, {:.4f}, {:.4f}) from ({:.4f}, {:.4f}, "
@@ -91,6 +95,7 @@ void GraspTask::start(const skills::Detection& target) {
 }
 
 bool GraspTask::isReachableFrom(const skills::Detection& target, const sim::Pose2& base) {
+  const sim::ProfileScope timed(sim::ProfileSection::kGraspPlanning);
   planners_.prepareScene(base);
   const planning::Reachability r = planners_.grasp().isReachable(
       target.X_WO, planners_.partGeometry(target.part_class), planners_.bodyIdOf(target.part_id),

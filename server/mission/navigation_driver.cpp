@@ -3,6 +3,7 @@
 
 #include "server/mission/mission_log.h"
 #include "server/mission/robot_io.h"
+#include "sim/profile.h"
 
 namespace evb::mission {
 
@@ -12,6 +13,7 @@ NavigationDriver::NavigationDriver(RobotIo& io, std::shared_ptr<const planning::
     : io_(io), navigator_(std::move(map), std::move(config)), options_(options) {}
 
 void NavigationDriver::update() {
+  const sim::ProfileScope timed(sim::ProfileSection::kNavControl);
   const double t = io_.time();
   if (t + 1e-9 >= next_laser_time_s_) {
     scans_ = io_.scanLasers();

@@ -2,6 +2,7 @@
 #include "server/mission/place_task.h"
 
 #include <algorithm>
+#include <optional>
 
 #include "planning/part_geometry.h"
 #include "server/mission/arm_executor.h"
@@ -11,6 +12,7 @@
 #include "server/mission/navigation_driver.h"
 #include "server/mission/part_ledger.h"
 #include "server/mission/robot_io.h"
+#include "sim/profile.h"
 
 namespace evb::mission {
 
@@ -61,6 +63,7 @@ void PlaceTask::start(const std::string& bin_id) {
     arm_.fail("place: not_holding (the part was dropped)");
     return;
   }
+  std::optional<sim::ProfileScope> timed(sim::ProfileSection::kPlacePlanning);
   planners_.prepareScene(nav_.estimate());
   planning::PlaceRequest request;
   request.X_W_bin = planning::toIsometry(bin->pose);
@@ -73,12 +76,13 @@ void PlaceTask::start(const std::string& bin_id) {
   planners_.collision().detachPart();  // the place planner attaches it for its call
   const planning::PlacePlan plan = planners_.place().plan(request);
   planners_.collision().attachPart(request.part.shapes_O, held_.X_EO, request.part_body_id);
+  timed.reset();
   if (!plan.ok()) {
     arm_.fail(ArmPlanners::failureMessage("place", plan.failure, plan.message));
     return;
   }
   for (const planning::ArmSegment& segment : plan.segments) {
-    arm_.queueTrajectory(segment.trajectory);
+    if (segment.name != "retreat") arm_.queueTrajectory(segment.trajectory);
   }
   const std::string part_id = held_.part_id;
   // Releasing on purpose: the vacuum watch must not take it for a drop.
@@ -88,6 +92,9 @@ void PlaceTask::start(const std::string& bin_id) {
   });
   arm_.queueVacuum(false);
   arm_.queueWait(0.8);
+  for (const planning::ArmSegment& segment : plan.segments) {
+    if (segment.name == "retreat") arm_.queueTrajectory(segment.trajectory);
+  }
   arm_.queueCall([this, part_id, placed_key = bin->id]() -> std::optional<std::string> {
     if (io_.vacuumHolding()) {
       return std::string("place: release_failed (the part stayed on the cup)");

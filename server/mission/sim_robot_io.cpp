@@ -2,6 +2,7 @@
 #include "server/mission/sim_robot_io.h"
 
 #include "planning/arm_types.h"
+#include "sim/profile.h"
 #include "sim/sensors.h"
 #include "sim/world.h"
 
@@ -15,12 +16,14 @@ double SimRobotIo::time() const { return world_.time(); }
 sim::Pose2 SimRobotIo::odometry() const { return world_.odometry(); }
 
 std::vector<sim::LaserScan> SimRobotIo::scanLasers() {
+  const sim::ProfileScope timed(sim::ProfileSection::kLasers);
   sensors_.sync(world_.sceneGeometry());
   // The scanners ride on the base: the sensor model places them at the base's true pose.
   return sensors_.scanLasers(planning::toIsometry(world_.trueBasePose()), world_.time());
 }
 
 void SimRobotIo::captureRgbd(sim::RgbdFrame& frame) {
+  const sim::ProfileScope timed(sim::ProfileSection::kCamera);
   const Eigen::Isometry3d X_WC = world_.framePose("camera_optical_frame");
   sensors_.sync(world_.sceneGeometry());
   labels_.clear();

@@ -4,6 +4,7 @@
 #include "perception/object_model.h"
 #include "planning/occupancy_map.h"
 #include "sim/occupancy_map_builder.h"
+#include "sim/profile.h"
 #include "sim/sensors.h"
 #include "sim/world.h"
 
@@ -46,6 +47,7 @@ SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
                               seeds_.seed(SeedStream::kWorld))) {
   sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
   sensor_options.seed = seeds_.seed(SeedStream::kSensors);
+  sensor_options.camera.lighting = world_->scenario().lighting;
   sensors_ = std::make_unique<sim::Sensors>(sensor_options);
   io_ = std::make_unique<SimRobotIo>(*world_, *sensors_);
   ledger_ = PartLedger(partIdentifier(*world_));
@@ -69,8 +71,12 @@ SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
 SimulatedTrial::~SimulatedTrial() = default;
 
 void SimulatedTrial::step(double dt_s) {
-  world_->step(dt_s);
+  {
+    const sim::ProfileScope timed(sim::ProfileSection::kPhysics);
+    world_->step(dt_s);
+  }
   robot_->update();
+  const sim::ProfileScope timed(sim::ProfileSection::kOperator);
   person_->update();
 }
 

@@ -2,10 +2,12 @@
 // nearest candidate base pose on the part's side, starting at LookAtTable: IK time, RRTConnect
 // time to the pre-grasp, grasp plan success over reachable targets, and the largest cup tilt along
 // the executed (densely sampled) constrained lift, on the arm test scene
-// (tests/planning/arm_test_scene.h). Also RRT (single tree, the paper's planner) on a subset.
+// (tests/planning/arm_test_scene.h). Also RRT (single tree, the paper's planner) on a subset, and
+// the time of one collision check (fast path and FCL alone) on configurations of those plans.
 #include <algorithm>
 #include <chrono>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -34,13 +36,22 @@ double percentile(std::vector<double> v, double p) {
 
 void runArmBench(const Options& options, std::vector<Figure>& figures) {
   using namespace evb::planning;
-  const Kinematics kin = Kinematics(sim::RobotModel::load(options.source_root + "/assets/robot/kmr_iiwa.json"));
+  const Kinematics kin =
+      Kinematics(sim::RobotModel::load(options.source_root + "/assets/robot/kmr_iiwa.json"));
   const auto geometry = loadPartGeometries(options.source_root + "/assets/parts/catalog.json");
   const planning::testing::ArmTestScene scene =
       planning::testing::makeArmTestScene(geometry, false);
   const ArmConfig look = Eigen::Map<const ArmConfig>(scene.look_at_table_rad.data());
   CollisionModel model(kin);
   GraspPlanner grasp(model);
+  // The same cell checked by FCL alone (the collision model before its fast path), for the
+  // arm_check figures: both time the same configurations.
+  CollisionOptions fcl_only;
+  fcl_only.fast_checks = false;
+  CollisionModel exact_model(kin, fcl_only);
+  std::vector<double> check_ns, fcl_check_ns;
+  const std::uint64_t pairs_at_start = model.stats().pair_tests;
+  const std::uint64_t exact_at_start = model.stats().exact_pairs;
 
   const int n_targets = options.quick ? 30 : 200;
   const int n_rrt = options.quick ? 5 : 40;
@@ -108,6 +119,39 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
     if (!plan.ok()) continue;
     ++planned;
     look_ms.push_back(plan.rrt_plan_time_s * 1e3);
+    {
+      // What a planner checks here: random configurations, and configurations along the grasp's
+      // motions (close to the tray and the part), with the margin, at this base pose.
+      exact_model.setScene(world);
+      exact_model.setBasePose(model.basePose());
+      std::vector<ArmConfig> configs;
+      // Its own generator: the targets stay those of the bench without these figures.
+      std::mt19937_64 check_rng(7919 + t);
+      for (int i = 0; i < 20; ++i) {
+        ArmConfig q;
+        for (int j = 0; j < kArmDof; ++j)
+          q[j] = kin.limits().lower_rad[j] +
+                 u(check_rng) * (kin.limits().upper_rad[j] - kin.limits().lower_rad[j]);
+        configs.push_back(q);
+      }
+      for (const ArmSegment& segment : plan.segments)
+        for (std::size_t k = 1; k < segment.path.size(); ++k)
+          for (double f : {0.25, 0.75})
+            configs.push_back(segment.path[k - 1] + f * (segment.path[k] - segment.path[k - 1]));
+      // Each configuration checked a few times in a row: the clock's own cost stays out of it.
+      constexpr int kRepeats = 4;
+      for (const ArmConfig& q : configs) {
+        bool fast_valid = false, fcl_valid = false;
+        auto tc = Clock::now();
+        for (int r = 0; r < kRepeats; ++r) fast_valid = model.isValid(q);
+        check_ns.push_back(msSince(tc) * 1e6 / kRepeats);
+        tc = Clock::now();
+        for (int r = 0; r < kRepeats; ++r) fcl_valid = exact_model.isValid(q);
+        fcl_check_ns.push_back(msSince(tc) * 1e6 / kRepeats);
+        if (fast_valid != fcl_valid)
+          throw std::runtime_error("arm bench: the fast collision check disagrees with FCL");
+      }
+    }
     if (plan.segments[0].path.size() == 2) ++direct;
     max_tilt = std::max(max_tilt, plan.max_tilt_rad);
 
@@ -170,8 +214,8 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
   const double success = reachable > 0 ? double(planned) / reachable : 0.0;
   figures.push_back({"ik_ms_median", percentile(ik_ms, 0.5), "ms", ""});
   // RRTConnect from home to the pre-grasp (the harder start), then from LookAtTable.
-  figures.push_back({"rrt_plan_ms_median", percentile(home_ms, 0.5), "ms", "<= 50"});
-  figures.push_back({"rrt_plan_ms_p95", percentile(home_ms, 0.95), "ms", "<= 300"});
+  figures.push_back({"rrt_plan_ms_median", percentile(home_ms, 0.5), "ms", "<= 0.2"});
+  figures.push_back({"rrt_plan_ms_p95", percentile(home_ms, 0.95), "ms", "<= 1"});
   figures.push_back(
       {"rrt_plan_from_home_success_rate", home_tried ? double(home_ok) / home_tried : 0.0, "", ""});
   figures.push_back({"rrt_plan_from_look_ms_median", percentile(look_ms, 0.5), "ms", ""});
@@ -185,8 +229,17 @@ void runArmBench(const Options& options, std::vector<Figure>& figures) {
   figures.push_back({"constrained_plan_max_tilt_deg", max_tilt * 180.0 / M_PI, "deg", "<= 5"});
   figures.push_back(
       {"place_plan_success_rate", place_tried ? double(place_ok) / place_tried : 0.0, "", ""});
-  figures.push_back({"place_plan_ms_median", percentile(place_ms, 0.5), "ms", ""});
-  figures.push_back({"place_max_tilt_deg", place_tilt * 180.0 / M_PI, "deg", "<= 5"});
+  figures.push_back({"place_plan_ms_median", percentile(place_ms, 0.5), "ms", "<= 50"});
+  figures.push_back({"place_plan_ms_p95", percentile(place_ms, 0.95), "ms", ""});
+  figures.push_back({"place_max_tilt_deg", place_tilt * 180.0 / M_PI, "deg", "<= 1"});
+  figures.push_back({"arm_check_ns_median", percentile(check_ns, 0.5), "ns", "<= 500"});
+  figures.push_back({"arm_check_ns_p95", percentile(check_ns, 0.95), "ns", ""});
+  figures.push_back({"arm_check_fcl_ns_median", percentile(fcl_check_ns, 0.5), "ns", ""});
+  const double pair_tests = double(model.stats().pair_tests - pairs_at_start);
+  figures.push_back(
+      {"arm_check_exact_pair_fraction",
+       pair_tests > 0 ? double(model.stats().exact_pairs - exact_at_start) / pair_tests : 0.0, "",
+       ""});
   figures.push_back({"joint5_workaround_place_success_rate",
                      place_tried ? double(j5_ok) / place_tried : 0.0, "", ""});
   figures.push_back({"joint5_workaround_max_tilt_deg", j5_tilt * 180.0 / M_PI, "deg", ""});

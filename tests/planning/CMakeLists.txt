@@ -6,6 +6,7 @@ evb_add_test_suite(evb_planning_arm_tests unit
     arm_planner_test.cpp
     arm_timing_test.cpp
     arm_grasp_test.cpp
+    fast_collision_test.cpp
   LIBS evb_planning)
 
 # Navigation: costmap, A*, elastic band, AMCL and the navigator on a test-only 2D workstation

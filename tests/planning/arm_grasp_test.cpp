@@ -1,6 +1,7 @@
 // GraspPlanner and PlacePlanner on the arm test scene: complete grasps of the flat classes,
 // straight approach through the face normal (also of a tilted part), collision-free executed
-// segments, IsReachable by side, failure reasons, and a level release above the class's bin.
+// segments, IsReachable by side, failure reasons, a level release above the class's bin, and
+// releases low in the bin reached by a straight descent, checked before any search.
 #include <gtest/gtest.h>
 
 #include "planning/grasp_planner.h"
@@ -37,6 +38,23 @@ class ArmGrasp : public ::testing::Test {
   void expectTrajectoryFree(const JointTrajectory& t, const CheckOptions& check) {
     for (double time = 0.0; time <= t.duration_s(); time += 0.002)
       ASSERT_TRUE(model_.isValid(t.positionAt(time), check)) << "t = " << time;
+  }
+  // The place problem after grasping p as planned: the class's bin, from the grasp's safe pose,
+  // the base beside the bin.
+  PlaceRequest placeRequest(const testing::TestPart& p, const GraspPlan& g) {
+    const testing::TestBin* bin = nullptr;
+    for (const auto& b : scene_.bins)
+      if (b.part_class == p.part_class) bin = &b;
+    if (bin == nullptr) throw std::runtime_error("no bin for " + p.id);
+    model_.setBasePose(bin->place_base_pose);
+    PlaceRequest r;
+    r.X_W_bin = testing::partPose(bin->pose.x, bin->pose.y, 0.0, bin->pose.yaw);
+    r.bin_size_m = bin->size_m;
+    r.part = testGeometry().at(p.part_class);
+    r.X_EO = g.X_EO;
+    r.part_body_id = p.body_id;
+    r.q_start = g.q_safe;
+    return r;
   }
   testing::ArmTestScene scene_;
   CollisionModel model_;
@@ -204,6 +222,83 @@ TEST_F(ArmGrasp, PlacesTheHeldPartLevelAboveItsBin) {
   model_.attachPart(r.part.shapes_O, g.X_EO, p.body_id);
   expectTrajectoryFree(plan.segments[0].trajectory, CheckOptions{});
   model_.detachPart();
+}
+
+TEST_F(ArmGrasp, RulesOutBlockedReleasesBeforeSearchingForAPath) {
+  // A 0.50 m plate in a bin 0.56 m wide inside: lowered into the bin it would hit the walls
+  // (margin included), so only the release above the rim remains. The straight descent says so
+  // in a few checks (the line blocked above -0.15 m rules out both lower heights at once); the
+  // one search is for the release that works.
+  const auto& p = part("cover_plate_a_1");
+  model_.setBasePose(scene_.nearestBasePose(p.X_WO.translation()));
+  const GraspPlan g = GraspPlanner(model_).plan(request(p));
+  ASSERT_TRUE(g.ok()) << g.message;
+  PlaceRequest r = placeRequest(p, g);
+  const PlacePlan plan = PlacePlanner(model_).plan(r);
+  ASSERT_TRUE(plan.ok()) << plan.message;
+  const double rim_z = r.bin_size_m.z();
+  EXPECT_NEAR(plan.X_WO_release.translation().z(), rim_z + 0.08, 1e-9);
+  EXPECT_EQ(plan.descents_tried, 1);
+  EXPECT_EQ(plan.searches, 1);
+  // Planning straight to every release instead (no descents) ends at the same release.
+  r.descent_start_m = -1e9;
+  const PlacePlan direct = PlacePlanner(model_).plan(r);
+  ASSERT_TRUE(direct.ok()) << direct.message;
+  EXPECT_NEAR(direct.X_WO_release.translation().z(), rim_z + 0.08, 1e-9);
+  EXPECT_EQ(direct.descents_tried, 0);
+}
+
+TEST_F(ArmGrasp, PlacesSmallPartsLowInTheirBinsLevelAndCollisionFree) {
+  int inside = 0;
+  for (const std::string id : {"cover_plate_b_1", "battery_module_1", "l_bracket_1"}) {
+    SCOPED_TRACE(id);
+    const auto& p = part(id);
+    model_.setBasePose(scene_.nearestBasePose(p.X_WO.translation()));
+    const GraspPlan g = GraspPlanner(model_).plan(request(p));
+    if (!g.ok()) continue;  // not every part is graspable from the test's base poses
+    const PlaceRequest r = placeRequest(p, g);
+    const PlacePlan plan = PlacePlanner(model_).plan(r);
+    ASSERT_TRUE(plan.ok()) << plan.message;
+    ASSERT_GE(plan.segments.size(), 1u);
+    // One free motion per call at most per spot; the part level (tilt within 1 deg all the
+    // way), at one of the release heights, where the plan says.
+    EXPECT_EQ(plan.searches, 1);
+    EXPECT_LE(plan.max_tilt_rad, M_PI / 180.0);
+    const Eigen::Isometry3d X_WO =
+        model_.X_WB() * model_.kinematics().toolPose(plan.q_release) * g.X_EO;
+    EXPECT_LT((X_WO.translation() - plan.X_WO_release.translation()).norm(), 1e-3);
+    EXPECT_LT(angleBetween(X_WO.linear().col(2), Eigen::Vector3d::UnitZ()), M_PI / 180.0);
+    const double clearance = X_WO.translation().z() - r.bin_size_m.z();
+    bool on_a_height = false;
+    for (double c : r.release_clearances_m) on_a_height |= std::abs(c - clearance) < 1e-3;
+    EXPECT_TRUE(on_a_height) << clearance;
+    if (clearance < 0.0) ++inside;
+    // Below the descent's start, the way out is the descent backwards.
+    ASSERT_EQ(plan.segments.size(), clearance < r.descent_start_m - 1e-6 ? 2u : 1u);
+    if (plan.segments.size() == 2) {
+      EXPECT_EQ(plan.segments[1].name, "retreat");
+      EXPECT_EQ(plan.segments[1].path.front(), plan.q_release);
+      const Eigen::Vector3d top =
+          (model_.X_WB() * model_.kinematics().toolPose(plan.segments[1].path.back()) * g.X_EO)
+              .translation();
+      EXPECT_NEAR(top.z(), r.bin_size_m.z() + r.descent_start_m, 1e-3);
+    }
+    const JointTrajectory& t = plan.segments[0].trajectory;
+    EXPECT_LT((t.positionAt(t.duration_s()) - plan.q_release).cwiseAbs().maxCoeff(), 1e-6);
+    model_.attachPart(r.part.shapes_O, g.X_EO, p.body_id);
+    expectTrajectoryFree(t, CheckOptions{});
+    double worst_tilt = 0.0;
+    for (double time = 0.0; time <= t.duration_s(); time += 0.01)
+      worst_tilt = std::max(
+          worst_tilt,
+          angleBetween((model_.X_WB() * model_.kinematics().toolPose(t.positionAt(time)) * g.X_EO)
+                           .linear()
+                           .col(2),
+                       Eigen::Vector3d::UnitZ()));
+    EXPECT_LE(worst_tilt, M_PI / 180.0);
+    model_.detachPart();
+  }
+  EXPECT_GE(inside, 1) << "no part was released inside its bin";
 }
 
 }  // namespace
