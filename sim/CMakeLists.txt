@@ -47,6 +47,7 @@ target_link_libraries(evb_sim PRIVATE SimTKsimbody SimTKmath SimTKcommon ${urdfd
 # Embree and OpenCV stay private to evb_sim (no public header includes them).
 target_sources(evb_sim PRIVATE
   embree_scene.cpp
+  lighting.cpp
   rgbd_camera.cpp
   laser_scanner.cpp
   sensors.cpp

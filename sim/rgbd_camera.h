@@ -1,5 +1,6 @@
 // The simulated eye-in-hand RGB-D camera: Embree ray casting in coherent 4x4 packets on a small
-// persistent thread pool, Lambertian shading and Gaussian depth noise (sigma = 0.001 * z^2 m).
+// persistent thread pool, Lambertian shading from the workshop's lights with hard shadows (or the
+// flat per-triangle shading) and Gaussian depth noise (sigma = 0.001 * z^2 m).
 #pragma once
 
 #include <Eigen/Geometry>
@@ -7,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "sim/lighting.h"
 #include "sim/types.h"
 
 namespace evb::sim {
@@ -15,14 +17,14 @@ class EmbreeScene;
 
 /// Parameters of the RGB-D camera. Noise: depth sigma = depth_noise_coeff * z^2 (Gaussian,
 /// deterministic given seed and frame number); depth outside [min_depth_m, max_depth_m] is 0.
+/// The lighting changes the colour image only: depth and body ids are the same in every mode.
 struct RgbdCameraOptions {
   CameraIntrinsics intrinsics;
   double depth_noise_coeff = 0.001;
   bool noise = true;
   std::uint64_t seed = 1;
   int threads = 0;  // threads rendering a frame (the caller included); 0 = all hardware threads
-  Eigen::Vector3d light_dir_W = Eigen::Vector3d(0.35, -0.5, 1.0).normalized();  // towards light
-  double ambient = 0.3;             // fraction of the colour lit by ambient light
+  Lighting lighting;
   Rgb background{0.55, 0.6, 0.65};  // colour where no surface is hit
 };
 
@@ -31,6 +33,7 @@ struct RgbdCameraOptions {
 /// hit distance along the optical axis; frames are identical for the same seed and frame number.
 class RgbdCamera {
  public:
+  /// Throws std::invalid_argument for bad intrinsics or lighting (naming the field).
   explicit RgbdCamera(const RgbdCameraOptions& options = {});
   ~RgbdCamera();
   RgbdCamera(const RgbdCamera&) = delete;

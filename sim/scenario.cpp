@@ -77,6 +77,58 @@ NamedBasePose readNamedPose(const JsonNode& n, const std::string& id) {
   return out;
 }
 
+// The camera's `lighting` object; absent fields keep the shipped workshop's values, and `lights`,
+// when given, replaces the shipped lights.
+Lighting readLighting(const JsonNode& n) {
+  n.allowOnly({"shading", "exposure", "ambient", "lights"});
+  Lighting out;
+  if (n.has("shading")) {
+    const std::string shading = n.string("shading");
+    if (shading == "shaded") {
+      out.shading = Shading::kShaded;
+    } else if (shading == "flat") {
+      out.shading = Shading::kFlat;
+    } else {
+      n.at("shading").fail("expected \"shaded\" or \"flat\", got \"" + shading + "\"");
+    }
+  }
+  if (n.has("exposure")) out.exposure = n.at("exposure").positiveAtMost(kMaxExposure);
+  if (n.has("ambient")) out.ambient = n.at("ambient").numberIn(0.0, kMaxAmbient);
+  if (n.has("lights")) {
+    const JsonNode lights = n.at("lights");
+    if (lights.size() > static_cast<std::size_t>(kMaxLights)) {
+      lights.fail("at most " + std::to_string(kMaxLights) + " lights, got " +
+                  std::to_string(lights.size()));
+    }
+    out.lights.clear();
+    int shadow_casters = 0;
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+      const JsonNode l = lights.at(i);
+      Light light;
+      const std::string kind = l.string("kind");
+      if (kind == "point") {
+        l.allowOnly({"kind", "position_m", "intensity", "shadows"});
+        light.kind = Light::Kind::kPoint;
+        light.position_W = l.at("position_m").vec3In(-kMaxLightCoordinate_m, kMaxLightCoordinate_m);
+      } else if (kind == "directional") {
+        l.allowOnly({"kind", "direction", "intensity", "shadows"});
+        light.kind = Light::Kind::kDirectional;
+        light.direction_W = l.at("direction").vec3In(-kMaxLightCoordinate_m, kMaxLightCoordinate_m);
+        if (light.direction_W.norm() < 1e-9) l.at("direction").fail("expected a non-zero vector");
+      } else {
+        l.at("kind").fail("expected \"point\" or \"directional\", got \"" + kind + "\"");
+      }
+      light.intensity = l.at("intensity").numberIn(0.0, kMaxLightIntensity);
+      light.shadows = l.has("shadows") && l.at("shadows").boolean();
+      if (light.shadows && ++shadow_casters > 1) {
+        l.at("shadows").fail("only one light may cast shadows");
+      }
+      out.lights.push_back(light);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 bool BinSpec::containsPoint(const Eigen::Vector3d& p_W, double margin_m) const {
@@ -142,7 +194,8 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
   JsonNode root(doc, path, "");
   root.allowOnly({"name", "description", "robot", "catalog", "tree", "workspace", "tray",
                   "static_bodies", "bins", "parts", "view_points", "look_at_table_rad",
-                  "candidate_base_poses", "collection_order", "start_pose", "obstacle_policy"});
+                  "candidate_base_poses", "collection_order", "start_pose", "obstacle_policy",
+                  "lighting"});
   Scenario s;
   s.source_path = path;
   s.assets_dir = assets_dir_in.empty()
@@ -484,6 +537,7 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     if (pol.enabled && pol.shapes.empty())
       shapes.fail("an enabled policy needs at least one shape");
   }
+  if (root.has("lighting")) s.lighting = readLighting(root.at("lighting"));
   return s;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/lighting.h"
 #include "sim/part_catalog.h"
 #include "sim/scenario_error.h"
 #include "sim/types.h"
@@ -142,6 +143,7 @@ struct Scenario {
   std::vector<CollectionStep> collection_order;
   Pose2 start_pose;
   ObstaclePolicy obstacle_policy;
+  Lighting lighting;  // how the camera sees the scene; the shipped workshop when not given
 
   const BinSpec* binFor(PartClass part_class) const;  // nullptr if none (never after load)
   const BinSpec* bin(const std::string& id) const;    // nullptr if unknown

@@ -3,7 +3,9 @@
 // obliquely), clicks by the simulated operator (sigma 2 px): pose errors in the camera frame,
 // acceptance, rejection of wrong initialisations, time, and the map-frame error after a
 // localisation error is composed in; edges-only against edges + dense depth on the same views;
-// the gate metrics' distributions (calibration). EVB_BENCH_VERBOSE=1 prints every trial.
+// the gate metrics' distributions (calibration). The views are rendered shaded (the workshop's
+// lamp, skylight and shadows: the default camera); the headline figures are repeated with suffix
+// `_flat` on the same views and clicks rendered flat. EVB_BENCH_VERBOSE=1 prints every trial.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -49,7 +51,10 @@ Eigen::Isometry3d estimatedCameraPose(const Eigen::Isometry3d& X_WC_true, std::m
 
 }  // namespace
 
-void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
+// Runs every trial on views lit by `lighting`. `full`: every figure; otherwise only the headline
+// accuracy and gate figures, named with `suffix`.
+void evaluateTracker(const Options& options, const sim::Lighting& lighting, bool full,
+                     const std::string& suffix, std::vector<Figure>& figures) {
   const int views_per_class = options.quick ? 6 : 50;
   const perception::TrackerConfig config;
   perception::Tracker tracker(perception::defaultModelsDir(options.source_root), config);
@@ -58,10 +63,10 @@ void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
   edges_config.use_depth = false;
   perception::Tracker edges_tracker(perception::defaultModelsDir(options.source_root),
                                     edges_config);
-  const int compare_views = options.quick ? 3 : 15;
+  const int compare_views = full ? (options.quick ? 3 : 15) : 0;
   std::vector<double> cmp_edges_mm, cmp_edges_deg, cmp_edges_ms, cmp_depth_mm, cmp_depth_deg,
       cmp_depth_ms;
-  perception::test::TrayScene scene(17, options.source_root);
+  perception::test::TrayScene scene(17, options.source_root, lighting);
   perception::SimulatedOperator op(23);
   std::mt19937_64 rng(29);
   std::mt19937_64 loc_rng(31);
@@ -151,8 +156,19 @@ void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
         }
       }
     }
-    figures.push_back({"tracker_trans_err_mm_median_" + std::string(sim::toString(cls)),
+    figures.push_back({"tracker_trans_err_mm_median_" + std::string(sim::toString(cls)) + suffix,
                        quantile(class_trans, 0.5), "mm", ""});
+  }
+  if (!full) {
+    figures.push_back({"tracker_trans_err_mm_median" + suffix, quantile(trans_mm, 0.5), "mm", ""});
+    figures.push_back({"tracker_rot_err_deg_median" + suffix, quantile(rot_deg, 0.5), "deg", ""});
+    figures.push_back({"tracker_trans_err_mm_p95" + suffix, quantile(trans_mm, 0.95), "mm", ""});
+    figures.push_back(
+        {"tracker_accept_rate" + suffix, static_cast<double>(accepted) / trials, "", ""});
+    figures.push_back({"tracker_wrong_init_reject_rate" + suffix,
+                       static_cast<double>(wrong_rejected) / wrong, "", ""});
+    figures.push_back({"gate_edge_share_good_p01" + suffix, quantile(edge_share, 0.01), "", ""});
+    return;
   }
   figures.push_back({"tracker_trans_err_mm_median", quantile(trans_mm, 0.5), "mm", "<= 1"});
   figures.push_back({"tracker_rot_err_deg_median", quantile(rot_deg, 0.5), "deg", "<= 0.3"});
@@ -196,6 +212,13 @@ void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
   figures.push_back({"gate_edge_share_wrong_p90", quantile(bad_edge_share, 0.9), "", ""});
   figures.push_back({"gate_depth_share_good_p01", quantile(depth_share, 0.01), "", ""});
   figures.push_back({"gate_depth_share_wrong_p90", quantile(bad_depth_share, 0.9), "", ""});
+}
+
+void runPerceptionBench(const Options& options, std::vector<Figure>& figures) {
+  evaluateTracker(options, sim::Lighting{}, true, "", figures);
+  sim::Lighting flat;
+  flat.shading = sim::Shading::kFlat;
+  evaluateTracker(options, flat, false, "_flat", figures);
 }
 
 }  // namespace evb::bench

@@ -98,12 +98,14 @@ struct TrayView {
 };
 
 /// The tray (floor top at z = 0.55 m, as in the shipped scenarios) on its table, parts, and the
-/// Embree camera.
+/// Embree camera, lit by `lighting` (the shipped workshop's lamp above the tray by default).
 class TrayScene {
  public:
   static constexpr double kFloorZ = 0.55;
 
-  TrayScene(std::uint64_t seed, const std::string& source_root) : sensors_(options(seed)) {
+  TrayScene(std::uint64_t seed, const std::string& source_root,
+            const sim::Lighting& lighting = sim::Lighting{})
+      : sensors_(options(seed, lighting)) {
     for (const auto cls : sim::kAllPartClasses) {
       classes_[static_cast<std::size_t>(cls)] = readCatalogClass(catalogPath(source_root), cls);
     }
@@ -222,9 +224,10 @@ class TrayScene {
   }
 
  private:
-  static sim::SensorsOptions options(std::uint64_t seed) {
+  static sim::SensorsOptions options(std::uint64_t seed, const sim::Lighting& lighting) {
     sim::SensorsOptions o = sim::SensorsOptions::kmrIiwaDefaults();
     o.seed = seed;
+    o.camera.lighting = lighting;
     o.camera.threads = 1;
     o.lasers.clear();
     return o;
