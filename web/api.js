@@ -66,10 +66,11 @@ export async function getImage(path) {
 /**
  * Follows a run's event stream; calls onEvent({seq, sim_time_s, type, data}) per message.
  * Returns a function that stops it. Reconnects after `after` when the connection drops.
+ * The server replays the last 200 events to a new stream; `fromStart` asks for all it keeps.
  */
-export function followEvents(runId, onEvent) {
+export function followEvents(runId, onEvent, {fromStart = false} = {}) {
   const controller = new AbortController();
-  let after = null;
+  let after = fromStart ? 0 : null;
   let stopped = false;
   (async () => {
     while (!stopped) {

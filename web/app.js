@@ -1,5 +1,6 @@
 // The operator page: picks a run, polls its camera, state, tree and operator request, follows its
-// events and keeps the runs list and results table up to date.
+// events and keeps the runs list and results table up to date. The 3D view and the plots load
+// their libraries on their own: without them (not installed) the rest of the page still works.
 import {askToken, followEvents, getJson, postJson} from './api.js';
 import {CameraView} from './camera.js';
 import {MapView} from './map.js';
@@ -9,6 +10,10 @@ import {loadScenarios, onStart, renderResults, renderRuns} from './runs.js';
 const $ = (id) => document.getElementById(id);
 const camera = new CameraView();
 const map = new MapView();
+let scene3d = null;     // the 3D view once three.js and urdf-loader have loaded
+let runPlots = null;    // the run's timeline and time per class, once uPlot has loaded
+let comparison = null;  // the runs compared
+const reports = new Map();  // run id -> report of an ended run (it no longer changes)
 let runId = null;
 let runInfo = null;
 let stopEvents = null;
@@ -16,6 +21,56 @@ let stopEvents = null;
 function banner(text) {
   $('banner').textContent = text || '';
   $('banner').hidden = !text;
+}
+
+function onEvent(event) {
+  logEvent(event);
+  if (runPlots) runPlots.onEvent(event);
+}
+
+function unavailable(element, what, error) {
+  element.innerHTML = '';
+  const note = document.createElement('div');
+  note.className = 'unavailable';
+  note.textContent = `${what} is unavailable: ${error.message}. Its libraries come from web/node_modules: ` +
+                     'run scripts/setup (npm ci in web/) and reload.';
+  element.appendChild(note);
+}
+
+async function loadScene3d() {
+  const element = $('scene-3d');
+  try {
+    const {Scene3D, debugHandle} = await import('./scene3d.js');
+    scene3d = new Scene3D(element);
+    window.__scene3d = debugHandle(scene3d);
+    $('follow-robot').onchange = (event) => scene3d.setFollow(event.target.checked);
+    if (runId) scene3d.setRun(runId).catch((error) => banner(`3D view: ${error.message}`));
+  } catch (error) {
+    unavailable(element, 'The 3D view', error);
+  }
+}
+
+async function loadPlots() {
+  try {
+    const {RunPlots, RunsComparison, plotsHandle} = await import('./plots.js');
+    runPlots = new RunPlots($('timeline-plot'), $('class-plot'));
+    comparison = new RunsComparison($('runs-success-plot'), $('runs-time-plot'));
+    window.__plots = plotsHandle(runPlots, comparison);
+    window.addEventListener('resize', () => { runPlots.resize(); comparison.resize(); });
+    // The stream was followed before the plots loaded: follow it again from the run's start.
+    if (runId) followRun(runId);
+  } catch (error) {
+    unavailable($('timeline-plot'), 'The plots', error);
+  }
+}
+
+// One event stream per page, from the run's first event (the timeline needs them all; the hub keeps
+// the last 4096).
+function followRun(id) {
+  if (stopEvents) stopEvents();
+  $('event-log').innerHTML = '';
+  if (runPlots) runPlots.reset();
+  stopEvents = id ? followEvents(id, onEvent, {fromStart: true}) : null;
 }
 
 function logEvent(event) {
@@ -38,9 +93,9 @@ function select(id) {
   location.hash = id ? `run=${id}` : '';
   camera.setRun(id);
   map.setRun(id);
-  $('event-log').innerHTML = '';
-  if (stopEvents) stopEvents();
-  stopEvents = id ? followEvents(id, logEvent) : null;
+  if (scene3d) scene3d.setRun(id).catch((error) => banner(`3D view: ${error.message}`));
+  $('timeline-info').textContent = id ? `run ${id}` : '';
+  followRun(id);
   refreshRun();
   refreshRuns();
   refreshReport();
@@ -72,7 +127,25 @@ async function refreshRuns() {
     const {runs} = await getJson('/api/runs?limit=50');
     renderRuns(runs, runId, select);
     banner('');
+    refreshComparison(runs).catch(() => {});
   } catch (error) { banner(`${error.message}`); }
+}
+
+// The newest runs that recorded parts, oldest first; an ended run's report is fetched once.
+async function refreshComparison(runs) {
+  if (!comparison) return;
+  const chosen = runs.filter((r) => r.trials_total > 0 || r.live).slice(0, 8).reverse();
+  const rows = [];
+  for (const run of chosen) {
+    let report = reports.get(run.id);
+    if (!report) {
+      report = await getJson(`/api/runs/${run.id}/report`).catch(() => null);
+      const ended = !['running', 'paused', 'created'].includes(run.status);
+      if (report && ended) reports.set(run.id, report);
+    }
+    rows.push({id: run.id, report});
+  }
+  comparison.update(rows);
 }
 
 async function refreshReport() {
@@ -84,7 +157,11 @@ const isLive = () => runInfo && runInfo.live;
 
 async function refreshState() {
   if (!isLive()) return;
-  try { map.update(await getJson(`/api/runs/${runId}/state`)); } catch { /* no snapshot yet */ }
+  let state;
+  try { state = await getJson(`/api/runs/${runId}/state`); } catch { return; /* no snapshot yet */ }
+  map.update(state);
+  if (scene3d) scene3d.update(state);
+  if (runPlots) runPlots.setTime(state.sim_time_s);
 }
 
 async function refreshTree() {
@@ -114,13 +191,17 @@ onStart((id, error) => {
 });
 
 async function main() {
+  loadScene3d();
+  loadPlots();
   try { await loadScenarios(); } catch (error) { banner(error.message); }
   const fromHash = /run=([^&]+)/.exec(location.hash);
   if (fromHash) select(fromHash[1]);
   every(1000, refreshRun);
   every(2000, refreshRuns);
   every(2000, refreshReport);
-  every(200, refreshState);
+  // 10 Hz, the rate the run publishes its state at in real time; the server serialises each state
+  // once for every client.
+  every(100, refreshState);
   every(250, () => (isLive() ? camera.pollCamera() : null));
   every(300, () => (isLive() ? camera.pollOperator() : null));
   every(500, refreshTree);

@@ -1,5 +1,6 @@
 // Runs: the start form, the runs list, and the selected run's results in the form of the paper's
-// tables (per class: placed / total, success, collection time mean and std) with a bar chart.
+// tables (per class: placed / total, success, collection time mean and std); the runs' plots are in
+// plots.js.
 import {getJson, postJson} from './api.js';
 
 const $ = (id) => document.getElementById(id);
@@ -91,7 +92,6 @@ export function renderResults(report, runId) {
     row(['total', `${summary.placed}/${summary.total}`, `${(100 * summary.success_rate).toFixed(1)} %`,
          `${Number(summary.sim_time_s_mean).toFixed(1)} (trial)`, ''], 'total');
   }
-  drawChart(summary, names);
   renderFailures(report);
 }
 
@@ -114,37 +114,4 @@ function renderFailures(report) {
     }
   }
   table.hidden = body.children.length === 0;
-}
-
-// Per class: success (green, 0-100 %) and mean collection time (blue, scaled to the longest).
-function drawChart(summary, names) {
-  const canvas = $('results-chart');
-  const ctx = canvas.getContext('2d');
-  ctx.clearRect(0, 0, canvas.width, canvas.height);
-  if (!names.length) return;
-  const maxTime = Math.max(1, ...names.map((n) => Number(summary.classes[n].time_s_mean)));
-  const top = 32, bottom = canvas.height - 34, height = bottom - top;
-  const slot = (canvas.width - 20) / names.length;
-  ctx.font = '11px sans-serif';
-  ctx.fillStyle = '#333';
-  ctx.fillText('success %', 10, 11);
-  ctx.fillStyle = '#2a6fdb';
-  ctx.fillText(`mean time (max ${maxTime.toFixed(0)} s)`, 80, 11);
-  names.forEach((name, i) => {
-    const c = summary.classes[name];
-    const success = c.total ? c.placed / c.total : 0;
-    const time = Number(c.time_s_mean) / maxTime;
-    const x = 20 + i * slot;
-    const w = Math.min(40, slot / 3);
-    ctx.fillStyle = '#2e9e44';
-    ctx.fillRect(x, bottom - success * height, w, success * height);
-    ctx.fillStyle = '#2a6fdb';
-    ctx.fillRect(x + w + 4, bottom - time * height, w, time * height);
-    ctx.fillStyle = '#333';
-    ctx.fillText(`${(100 * success).toFixed(0)}%`, x, bottom - success * height - 3);
-    ctx.fillText(`${Number(c.time_s_mean).toFixed(0)}s`, x + w + 4, bottom - time * height - 3);
-    ctx.fillText(NAMES[name] || name, x, bottom + 14);
-  });
-  ctx.strokeStyle = '#999';
-  ctx.beginPath(); ctx.moveTo(10, bottom); ctx.lineTo(canvas.width - 10, bottom); ctx.stroke();
 }

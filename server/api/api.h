@@ -106,6 +106,8 @@ nlohmann::json loadRobotFigures(const std::string& source_root);
 struct SceneView {
   nlohmann::json info;  // {"map":{resolution_m,width,height,origin},"bins","tray","static_bodies"}
   std::string map_png;
+  // For the 3D view: {"scenario","workspace","bodies":[{name,X_WB,shapes}],"part_classes",...}
+  nlohmann::json scene3d;
 };
 
 /// Counts open event streams against two caps: per client address and in all. A stream holds one

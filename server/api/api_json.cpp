@@ -95,7 +95,8 @@ json stateJson(const RunSnapshot& s) {
                          {"shape", o.shape},
                          {"pose", pose2Json(o.pose)},
                          {"size_x_m", round3(o.size_x_m)},
-                         {"size_y_m", round3(o.size_y_m)}});
+                         {"size_y_m", round3(o.size_y_m)},
+                         {"size_z_m", round3(o.size_z_m)}});
   }
   state["obstacles"] = obstacles;
   json parts = json::array();
@@ -110,6 +111,18 @@ json stateJson(const RunSnapshot& s) {
   }
   state["parts"] = parts;
   state["held_part"] = s.held_part ? json(*s.held_part) : json(nullptr);
+  // The 3D view poses the URDF with these (by joint name) on the base at base_truth.
+  json joints = json::object();
+  for (const auto& [name, position_rad] : s.arm_joints) {
+    joints[name] = std::round(position_rad * 1e4) / 1e4;
+  }
+  state["arm_joints"] = joints;
+  json arm_path = json::array();
+  for (const Eigen::Vector3d& p : s.arm_path_B) {
+    arm_path.push_back({round3(p.x()), round3(p.y()), round3(p.z())});
+  }
+  state["arm_path_B"] = arm_path;
+  state["operator_waiting"] = s.operator_waiting;
   state["failure"] = s.failure ? json(*s.failure) : json(nullptr);
   return state;
 }
@@ -177,6 +190,8 @@ json operatorRequestJson(const OperatorRequest& request, const std::string& run_
       {"class", std::string(sim::toString(request.part_class))},
       {"labels", request.point_labels},
       {"picture_url", run_path + "/operator/picture.png"},
+      {"proposed", request.proposed},
+      {"awaiting_acceptance", request.awaiting_acceptance},
       {"last_rejection", request.last_rejection ? json(*request.last_rejection) : json(nullptr)}};
   return out;
 }

@@ -2,9 +2,11 @@
 // snapshots and post commands to runs; every failure becomes a JSON error with code and where.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <sstream>
 #include <thread>
@@ -149,6 +151,73 @@ std::string readFile(const std::filesystem::path& path) {
   return text.str();
 }
 
+// The libraries the page imports, served from web/node_modules as npm installed them (never copied
+// into the repository): per package, only the folders the page's modules import from.
+struct PackageFolders {
+  const char* package;
+  std::vector<std::string> folders;
+};
+const std::vector<PackageFolders>& vendorPackages() {
+  static const std::vector<PackageFolders> packages = {
+      {"three", {"build/", "examples/jsm/"}}, {"urdf-loader", {"src/"}}, {"uplot", {"dist/"}}};
+  return packages;
+}
+
+const char* fileContentType(const std::string& extension) {
+  static const std::map<std::string, const char*> types = {
+      {".js", "text/javascript; charset=utf-8"},
+      {".css", "text/css; charset=utf-8"},
+      {".urdf", "application/xml"},
+      {".stl", "model/stl"},
+      {".dae", "model/vnd.collada+xml"},
+      {".obj", "model/obj"},
+      {".png", "image/png"}};
+  auto found = types.find(extension);
+  return found == types.end() ? nullptr : found->second;
+}
+
+// Sends <root>/<relative> when it is a regular file inside root (after resolving symlinks) with
+// one of the types above; 400 for '.' or '..' segments, 404 otherwise. An ETag of size and time of
+// change lets the browser keep its copy of a megabyte of three.js across page loads.
+void sendFileUnder(const std::filesystem::path& root, const std::string& relative,
+                   const httplib::Request& req, httplib::Response& res) {
+  namespace fs = std::filesystem;
+  if (relative.empty() || relative.find('\0') != std::string::npos ||
+      relative.find('\\') != std::string::npos) {
+    throw ApiError(400, "bad_path", "malformed path", req.path);
+  }
+  std::stringstream segments(relative);
+  for (std::string segment; std::getline(segments, segment, '/');) {
+    if (segment == "." || segment == ".." || segment.empty()) {
+      throw ApiError(400, "bad_path", "empty, '.' and '..' segments are not allowed in paths",
+                     req.path);
+    }
+  }
+  std::error_code error;
+  const fs::path canonical_root = fs::weakly_canonical(root, error);
+  const fs::path file = fs::weakly_canonical(root / relative, error);
+  const std::string prefix = canonical_root.string() + "/";
+  const char* type = fileContentType(file.extension().string());
+  if (error || type == nullptr || file.string().compare(0, prefix.size(), prefix) != 0 ||
+      !fs::is_regular_file(file, error)) {
+    throw ApiError(404, "not_found", "no such file", req.path);
+  }
+  const auto size = fs::file_size(file, error);
+  const auto changed = fs::last_write_time(file, error).time_since_epoch().count();
+  const std::string etag = "\"" + std::to_string(size) + "-" + std::to_string(changed) + "\"";
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("ETag", etag);
+  if (req.get_header_value("If-None-Match") == etag) {
+    res.status = 304;
+    return;
+  }
+  const std::string content = readFile(file);
+  if (content.empty() && size > 0)
+    throw ApiError(404, "not_found", "cannot read the file", req.path);
+  res.status = 200;
+  res.set_content(content, type);
+}
+
 json runJson(RunManager& manager, const std::string& id) {
   std::optional<StoredRun> info = manager.info(id);
   if (!info) throw ApiError(404, "unknown_run", "no run with id '" + id + "'", runPath(id));
@@ -232,7 +301,11 @@ std::shared_ptr<void> StreamSlots::acquire(const std::string& client, std::strin
 json robotFigures(const sim::RobotModel& robot) {
   const sim::CameraSpec& camera = robot.camera();
   const sim::CameraIntrinsics& k = camera.intrinsics;
+  const std::string urdf = std::filesystem::path(robot.urdfPath()).filename().string();
   return json{{"footprint_m", {robot.footprint_m().x(), robot.footprint_m().y()}},
+              {"urdf_url", "/robot/" + (urdf.empty() ? std::string("kmr_iiwa.urdf") : urdf)},
+              {"tool_frame", robot.gripper().tool_frame},
+              {"arm_joints", robot.armJoints()},
               {"camera",
                {{"frame", camera.frame},
                 {"width", k.width},
@@ -408,6 +481,14 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                sendJson(res, info);
              }));
 
+  server.Get(R"(/api/runs/([^/]+)/scene)",
+             guarded([ctx](const httplib::Request& req, httplib::Response& res) {
+               std::shared_ptr<LiveRun> live_run = requireLive(ctx->manager, req.matches[1]);
+               json scene = sceneView(*ctx, live_run->run->config().scenario)->scene3d;
+               scene["robot"] = ctx->robot;
+               sendJson(res, scene);
+             }));
+
   server.Get(R"(/api/runs/([^/]+)/state)",
              guarded([&manager](const httplib::Request& req, httplib::Response& res) {
                std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
@@ -488,6 +569,13 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
         const std::string id = req.matches[1];
         std::shared_ptr<LiveRun> live_run = requireLive(manager, id);
         std::optional<OperatorRequest> request = live_run->run->pendingOperatorRequest();
+        if (request && request->proposed) {
+          // The robot's own proposal is what the person accepts or corrects: show it as the
+          // request's outcome, with its overlay.
+          if (std::optional<TrackingOutcome> proposal = live_run->run->operatorProposal()) {
+            live_run->setOutcome(std::move(*proposal));
+          }
+        }
         json out = request ? operatorRequestJson(*request, runPath(id)) : json{{"pending", false}};
         if (std::optional<TrackingOutcome> outcome = live_run->outcome()) {
           out["last_outcome"] = trackingOutcomeJson(*outcome, runPath(id));
@@ -582,6 +670,44 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                 sendJson(res, {{"answered", true}});
               }));
 
+  // The page's libraries (web/package.json, installed by scripts/setup) and the robot's URDF with
+  // any meshes it names; like the page's own files they need no token.
+  server.Get(
+      R"(/vendor/([^/]+)/(.+))",
+      guarded([ctx](const httplib::Request& req, httplib::Response& res) {
+        const std::string package = req.matches[1];
+        const std::string relative = req.matches[2];
+        const auto& packages = vendorPackages();
+        auto found = std::find_if(packages.begin(), packages.end(),
+                                  [&](const PackageFolders& p) { return package == p.package; });
+        if (found == packages.end()) {
+          throw ApiError(404, "not_found", "the page uses no package '" + package + "'", req.path);
+        }
+        const std::filesystem::path folder =
+            std::filesystem::path(ctx->source_root) / "web" / "node_modules" / package;
+        if (!std::filesystem::is_regular_file(folder / "package.json")) {
+          throw ApiError(500, "not_installed",
+                         "the page's library '" + package + "' is not installed (" +
+                             folder.string() +
+                             " is missing): run scripts/setup, which "
+                             "runs npm ci in web/",
+                         req.path);
+        }
+        const bool allowed = std::any_of(
+            found->folders.begin(), found->folders.end(),
+            [&](const std::string& f) { return relative.compare(0, f.size(), f) == 0; });
+        if (!allowed) {
+          throw ApiError(404, "not_found", "the page serves only some folders of '" + package + "'",
+                         req.path);
+        }
+        sendFileUnder(folder, relative, req, res);
+      }));
+
+  server.Get(R"(/robot/(.+))", guarded([ctx](const httplib::Request& req, httplib::Response& res) {
+               sendFileUnder(std::filesystem::path(ctx->source_root) / "assets" / "robot",
+                             req.matches[1], req, res);
+             }));
+
   // Anything else under /api: 405 (with the methods the path has) when the path exists with
   // another method, else 404.
   static const std::vector<std::pair<std::regex, const char*>> kKnownPaths = {
@@ -589,7 +715,7 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
       {std::regex(R"(/api/runs)"), "GET, POST"},
       {std::regex(R"(/api/runs/[^/]+)"), "GET"},
       {std::regex(R"(/api/runs/[^/]+/(pause|resume|stop|operator/(points|accept|auto)))"), "POST"},
-      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|state|tree|)"
+      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|scene|state|tree|)"
                   R"(events|operator|operator/(picture\.png|overlay\.png)))"),
        "GET"}};
   const Handler fallback = [](const httplib::Request& req, httplib::Response& res) {

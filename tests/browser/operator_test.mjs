@@ -181,6 +181,9 @@ try {
     await page.waitForFunction((first) => document.getElementById('op-next-label').textContent === first,
                                request.labels[0], {timeout: 20000});
     await sleep(1000);
+    // The clicks go to viewport coordinates: bring the whole image into view first (clicking
+    // Start may have scrolled the page down to the runs panel).
+    await page.locator('#camera-canvas').scrollIntoViewIfNeeded();
     const canvas = await page.locator('#camera-canvas').boundingBox();
     for (let i = 0; i < clicks.uv.length; ++i) {
       const label = await page.textContent('#op-next-label');
