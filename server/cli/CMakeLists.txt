@@ -10,6 +10,10 @@ add_executable(evbsort
   cmd_tree.cpp
   cmd_runs.cpp
   cmd_serve.cpp
+  cmd_campaign.cpp
+  campaign.cpp
+  campaign_plan.cpp
+  trial_pool.cpp
 )
 evb_warnings(evbsort)
 target_include_directories(evbsort PRIVATE ${CMAKE_SOURCE_DIR})

@@ -75,6 +75,33 @@ std::vector<std::string> splitFields(const std::string& text) {
 
 }  // namespace
 
+int printStoreReport(const std::string& db, const std::string& by, bool as_json,
+                     const std::string& plot_dir) {
+  const ResultsStore store(db, StoreAccess::kReadOnly);
+  std::vector<GroupStatistics> groups;
+  try {
+    groups = trialStatistics(store, splitFields(by));
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "evbsort report: --by: " << e.what() << '\n';
+    return 1;
+  }
+  if (as_json) {
+    json out = json::array();
+    for (const GroupStatistics& g : groups) out.push_back(groupJson(g));
+    std::cout << out.dump(2) << '\n';
+  } else {
+    for (const GroupStatistics& g : groups) printGroup(g);
+    if (groups.empty()) std::printf("(no ended trials in %s)\n", db.c_str());
+  }
+  std::fflush(stdout);
+  if (!plot_dir.empty()) {
+    for (const std::string& file : writeReportPlots(groups, plot_dir)) {
+      std::fprintf(stderr, "wrote %s\n", file.c_str());
+    }
+  }
+  return 0;
+}
+
 void addReportCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& action) {
   struct Options {
     std::string db;
@@ -90,36 +117,15 @@ void addReportCommand(CLI::App& app, const GlobalOptions& /*globals*/, Action& a
       ->check(CLI::ExistingFile);
   command
       ->add_option("--by", options->by,
-                   "Group trials by these fields, comma-separated (scenario, operator, faults, "
-                   "source, run; '' for one group)")
+                   "Group trials by these fields, comma-separated (scenario, operator, tree, "
+                   "faults, source, run; '' for one group)")
       ->capture_default_str();
   command->add_flag("--json", options->json, "Print the statistics as JSON");
   command->add_option("--plot", options->plot_dir,
                       "Write SVG plots (success by class, time per trial, time per class) here");
   command->callback([&action, options] {
     action = [options]() -> int {
-      const ResultsStore store(options->db, StoreAccess::kReadOnly);
-      std::vector<GroupStatistics> groups;
-      try {
-        groups = trialStatistics(store, splitFields(options->by));
-      } catch (const std::invalid_argument& e) {
-        std::cerr << "evbsort report: --by: " << e.what() << '\n';
-        return 1;
-      }
-      if (options->json) {
-        json out = json::array();
-        for (const GroupStatistics& g : groups) out.push_back(groupJson(g));
-        std::cout << out.dump(2) << '\n';
-      } else {
-        for (const GroupStatistics& g : groups) printGroup(g);
-        if (groups.empty()) std::printf("(no ended trials in %s)\n", options->db.c_str());
-      }
-      if (!options->plot_dir.empty()) {
-        for (const std::string& file : writeReportPlots(groups, options->plot_dir)) {
-          std::fprintf(stderr, "wrote %s\n", file.c_str());
-        }
-      }
-      return 0;
+      return printStoreReport(options->db, options->by, options->json, options->plot_dir);
     };
   });
 }

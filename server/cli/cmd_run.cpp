@@ -1,66 +1,82 @@
-// `evbsort run`: headless trials of a scenario with the simulated operator; prints the results
+// `evbsort run`: headless trials of a scenario, the robot alone or with the simulated person; prints the results
 // table of the paper's form, writes the report JSON and records everything in the results store.
-#include <unistd.h>
-
-#include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <thread>
+#include <string_view>
 #include <vector>
 
-#include "server/api/trial_recorder.h"
 #include "server/cli/commands.h"
+#include "server/cli/trial_pool.h"
 #include "server/mission/mission_report.h"
 #include "server/mission/run.h"
 #include "server/store/results_store.h"
+#include "sim/profile.h"
 
 namespace evb::server {
 namespace {
+
+namespace fs = std::filesystem;
 
 struct RunOptions {
   std::string scenario = "case_a";
   int trials = 1;
   std::uint64_t seed = 1;
+  std::string operator_mode = "none";  // none | sim (a headless run has no person at a page)
   double operator_faults = 0.0;
   std::string report_path;
   std::string db_path = "evbsort.db";
   bool quiet = false;
   int jobs = 1;
   std::optional<int> groot2_port;
+  std::string tree_file;  // a tree variant instead of the scenario's tree
+  bool profile = false;           // print where each trial's wall time went
+  std::string profile_json_path;  // and write it as JSON here (implies profile)
 };
 
-// Collects a run's events on its thread; the main thread drains them into the store.
-class EventBuffer {
- public:
-  void push(const RunEvent& event) {
-    std::lock_guard lock(mutex_);
-    events_.push_back(event);
+// The profile table: each section's exclusive wall time over the trials, its share of the run
+// threads' wall time, and its timed calls. "other" is what no section covers.
+std::string formatProfile(const sim::TrialProfile& trials, const sim::TrialProfile& main_thread) {
+  std::string out = "profile (wall time of the run threads)\n";
+  char line[128];
+  std::snprintf(line, sizeof(line), "%-22s %10s %7s %12s %10s\n", "section", "wall (s)", "share",
+                "calls", "ms/call");
+  out += line;
+  const double total = trials.total_s > 0.0 ? trials.total_s : 1.0;
+  const auto row = [&](std::string_view name, double s, std::uint64_t calls) {
+    std::snprintf(line, sizeof(line), "%-22.*s %10.3f %6.1f%% %12llu %10.3f\n",
+                  static_cast<int>(name.size()), name.data(), s, 100.0 * s / total,
+                  static_cast<unsigned long long>(calls), calls > 0 ? 1e3 * s / calls : 0.0);
+    out += line;
+  };
+  for (int i = 0; i < static_cast<int>(sim::ProfileSection::kCount); ++i) {
+    const auto section = static_cast<sim::ProfileSection>(i);
+    if (section == sim::ProfileSection::kStore) continue;
+    row(sim::toString(section), trials.seconds[i], trials.calls[i]);
   }
-  std::vector<RunEvent> drain() {
-    std::lock_guard lock(mutex_);
-    std::vector<RunEvent> out;
-    out.swap(events_);
-    return out;
-  }
+  row("other", trials.total_s - trials.sectionsSum(), 0);
+  row("total", trials.total_s, 0);
+  const int store = static_cast<int>(sim::ProfileSection::kStore);
+  std::snprintf(line, sizeof(line), "store (main thread, beside the runs): %.3f s in %llu calls\n",
+                main_thread.seconds[store], static_cast<unsigned long long>(main_thread.calls[store]));
+  out += line;
+  return out;
+}
 
- private:
-  std::mutex mutex_;
-  std::vector<RunEvent> events_;
-};
-
-void flushEvents(ResultsStore& store, const std::string& run_id, int trial, EventBuffer& buffer,
-                 std::uint64_t& sequence) {
-  std::vector<StoredEvent> stored;
-  for (const RunEvent& event : buffer.drain()) {
-    stored.push_back({++sequence, trial, event.sim_time_s, event.type, event.json});
+nlohmann::json profileJson(const sim::TrialProfile& profile) {
+  nlohmann::json sections = nlohmann::json::object();
+  for (int i = 0; i < static_cast<int>(sim::ProfileSection::kCount); ++i) {
+    sections[std::string(sim::toString(static_cast<sim::ProfileSection>(i)))] = {
+        {"wall_s", profile.seconds[i]}, {"calls", profile.calls[i]}};
   }
-  if (!stored.empty()) store.appendEvents(run_id, stored);
+  return {{"total_wall_s", profile.total_s},
+          {"other_wall_s", profile.total_s - profile.sectionsSum()},
+          {"sections", sections}};
 }
 
 int runTrials(const RunOptions& options, const GlobalOptions& globals) {
@@ -72,137 +88,62 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   if (options.operator_faults < 0.0 || options.operator_faults > 1.0) {
     throw std::invalid_argument("--operator-faults must be a probability in [0, 1]");
   }
+  const std::optional<OperatorMode> operator_mode = mission::parseOperatorMode(options.operator_mode);
+  if (!operator_mode || (*operator_mode != OperatorMode::kNone && *operator_mode != OperatorMode::kSim)) {
+    throw std::invalid_argument("--operator must be none or sim for a headless run, not '" +
+                                options.operator_mode + "' (web and assist need a person: use evbsort serve)");
+  }
+  const bool profile = options.profile || !options.profile_json_path.empty();
+  sim::TrialProfile main_profile;
+  const sim::ProfileRecording main_recording(profile ? &main_profile : nullptr);
+  std::vector<sim::TrialProfile> profiles(static_cast<std::size_t>(options.trials));
   ResultsStore store(options.db_path);
   RunRecord record;
   record.scenario = options.scenario;
   for (int i = 0; i < options.trials; ++i) record.seeds.push_back(options.seed + i);
-  record.operator_mode = "auto";
+  record.operator_mode = std::string(mission::toString(*operator_mode));
   record.operator_fault_probability = options.operator_faults;
   record.source = "run";
-  const std::string run_id = store.beginRun(record);
-  const bool terminal = isatty(STDERR_FILENO) != 0 && !options.quiet;
-
-  MissionReport report;
-  report.scenario = options.scenario;
-  std::uint64_t event_sequence = 0;
-  std::string final_status = "finished";
-  std::string failure;
-
-  // Up to --jobs trials at once, each a Run on its own thread: a trial depends only on its
-  // scenario and seed, so the report is the same whatever runs beside it (wall times aside).
-  struct ActiveTrial {
-    int index = 0;  // from 0; the trial's number is index + 1
-    std::unique_ptr<Run> run;
-    std::unique_ptr<EventBuffer> buffer;
-    int listener = -1;
-    std::unique_ptr<TrialRecorder> recorder;
-  };
-  std::vector<std::optional<TrialResult>> results(static_cast<std::size_t>(options.trials));
-  std::vector<ActiveTrial> active;
-  int next = 0;
-  int done_count = 0;
-  int placed_so_far = 0;
-  const auto started = std::chrono::steady_clock::now();
-  auto startTrial = [&](int index) {
+  if (!options.tree_file.empty()) {
+    if (!fs::is_regular_file(options.tree_file)) {
+      throw std::invalid_argument("--tree " + options.tree_file + ": no such file");
+    }
+    record.tree = options.tree_file;
+  }
+  // Up to --jobs trials at once, each a Run on its own thread (the pool of `evbsort campaign`):
+  // a trial depends only on its scenario and seed, so the report is the same whatever runs
+  // beside it (wall times aside).
+  const std::string tree_file =
+      options.tree_file.empty() ? "" : fs::absolute(options.tree_file).lexically_normal().string();
+  PoolRun run;
+  run.store = &store;
+  run.record = record;
+  for (int index = 0; index < options.trials; ++index) {
     RunConfig config;
     config.scenario = options.scenario;
     config.seed = options.seed + static_cast<std::uint64_t>(index);
-    config.operator_mode = OperatorMode::kAuto;
+    config.operator_mode = *operator_mode;
     config.operator_fault_probability = options.operator_faults;
     config.source_root = globals.source_root;
+    config.tree_file = tree_file;
     // Every trial publishes on the same port (one trial at a time, --jobs 1): the previous
     // trial's Run, and its sockets, are gone.
     config.groot2_port = options.groot2_port;
-    ActiveTrial trial;
-    trial.index = index;
-    try {
-      trial.run = std::make_unique<Run>(run_id + "." + std::to_string(index + 1), config);
-    } catch (...) {
-      store.finishRun(run_id, "failed", "", "could not create the run");
-      throw;
-    }
-    if (index == 0) {
-      // Once the port is bound, so the line is true when it shows.
-      if (options.groot2_port) {
-        std::cout << "Groot2: connect to 127.0.0.1:" << *options.groot2_port << std::endl;
-      }
-      report.class_order = trial.run->classOrder();
-    }
-    trial.buffer = std::make_unique<EventBuffer>();
-    EventBuffer* buffer = trial.buffer.get();
-    trial.listener = trial.run->addEventListener([buffer](const RunEvent& e) { buffer->push(e); });
-    trial.recorder = std::make_unique<TrialRecorder>(store, run_id, index + 1);
-    trial.run->start();
-    std::fprintf(stderr, "%strial %d/%d (seed %llu) started\n", terminal ? "\r\033[K" : "",
-                 index + 1, options.trials, static_cast<unsigned long long>(config.seed));
-    active.push_back(std::move(trial));
-  };
-  auto finishTrial = [&](ActiveTrial& trial) {
-    trial.run->wait();
-    trial.run->removeEventListener(trial.listener);
-    flushEvents(store, run_id, trial.index + 1, *trial.buffer, event_sequence);
-    const auto snapshot = trial.run->snapshot();
-    TrialResult result = trial.run->trialResult();
-    MissionReport one = report;
-    one.trials = {result};
-    trial.recorder->finish(nlohmann::json::parse(toJson(one))["trials"][0].dump());
-    int placed = 0;
-    for (const auto& [name, cls] : result.classes) placed += cls.placed;
-    placed_so_far += placed;
-    std::fprintf(stderr, "%strial %d: %d/%zu parts placed, sim %.1f min, wall %.1f s%s%s\n",
-                 terminal ? "\r\033[K" : "", trial.index + 1, placed, result.parts.size(),
-                 result.sim_time_s / 60.0, result.wall_time_s,
-                 snapshot && snapshot->failure ? ", failed: " : "",
-                 snapshot && snapshot->failure ? snapshot->failure->c_str() : "");
-    if (snapshot && snapshot->status == RunStatus::kFailed && final_status != "failed") {
-      final_status = "failed";
-      failure = snapshot->failure.value_or("");
-    }
-    results[static_cast<std::size_t>(trial.index)] = std::move(result);
-    ++done_count;
-  };
-
-  while (next < options.trials || !active.empty()) {
-    while (static_cast<int>(active.size()) < options.jobs && next < options.trials) {
-      startTrial(next++);
-    }
-    std::string progress;
-    for (auto trial = active.begin(); trial != active.end();) {
-      auto snapshot = trial->run->snapshot();
-      const bool done = snapshot && (snapshot->status == RunStatus::kFinished ||
-                                     snapshot->status == RunStatus::kStopped ||
-                                     snapshot->status == RunStatus::kFailed);
-      flushEvents(store, run_id, trial->index + 1, *trial->buffer, event_sequence);
-      if (snapshot) {
-        trial->recorder->observe(*snapshot);
-        char line[96];
-        std::snprintf(line, sizeof(line), "  #%d %d/%d %.0fs", trial->index + 1,
-                      snapshot->parts_placed, snapshot->parts_total, snapshot->sim_time_s);
-        progress += line;
-      }
-      if (done) {
-        finishTrial(*trial);
-        trial = active.erase(trial);
-      } else {
-        ++trial;
-      }
-    }
-    if (terminal && !active.empty()) {
-      const double wall_s =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-      const double eta_s =
-          done_count > 0 ? wall_s / done_count * (options.trials - done_count) : 0.0;
-      std::fprintf(stderr, "\r\033[K%d/%d trials done, %d parts placed, ETA %s%s", done_count,
-                   options.trials, placed_so_far,
-                   done_count > 0 ? (std::to_string(static_cast<int>(eta_s)) + " s").c_str() : "-",
-                   progress.c_str());
-    }
-    if (!active.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    config.profile = profile;
+    run.trials.push_back(config);
   }
-  if (terminal) std::fprintf(stderr, "\r\033[K");
-  for (std::optional<TrialResult>& result : results) report.trials.push_back(std::move(*result));
-  const std::string report_json = toJson(report);
-  store.finishRun(run_id, final_status, report_json, failure);
+  std::vector<PoolRun> runs = {std::move(run)};
+  PoolOptions pool;
+  pool.jobs = options.jobs;
+  pool.quiet = options.quiet;
+  pool.on_trial_ended = [&profiles](std::size_t, int index, const Run& trial) {
+    profiles[static_cast<std::size_t>(index)] = trial.profile();
+  };
+  const PoolRunOutcome outcome = std::move(runTrialPool(runs, pool).front());
+  const std::string& run_id = outcome.run_id;
+  const MissionReport& report = outcome.report;
+  const std::string& report_json = outcome.report_json;
+  const std::string& final_status = outcome.status;
   std::cout << formatResultsTable(report) << std::flush;
   std::cout << "results stored as run " << run_id << " in " << options.db_path << '\n';
   if (!options.report_path.empty()) {
@@ -210,6 +151,26 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
     if (!out) throw std::runtime_error("cannot write the report to " + options.report_path);
     out << report_json << '\n';
     std::cout << "report written to " << options.report_path << '\n';
+  }
+  if (profile) {
+    sim::TrialProfile all;
+    nlohmann::json per_trial = nlohmann::json::array();
+    for (std::size_t i = 0; i < profiles.size(); ++i) {
+      all += profiles[i];
+      per_trial.push_back(profileJson(profiles[i]));
+      per_trial.back()["seed"] = options.seed + i;
+    }
+    std::cout << formatProfile(all, main_profile);
+    if (!options.profile_json_path.empty()) {
+      nlohmann::json json = profileJson(all);
+      json["trials"] = per_trial;
+      const int store_index = static_cast<int>(sim::ProfileSection::kStore);
+      json["store_main_thread_wall_s"] = main_profile.seconds[store_index];
+      std::ofstream out(options.profile_json_path);
+      if (!out) throw std::runtime_error("cannot write the profile to " + options.profile_json_path);
+      out << json.dump(2) << '\n';
+      std::cout << "profile written to " << options.profile_json_path << '\n';
+    }
   }
   return final_status == "finished" ? 0 : 1;
 }
@@ -219,12 +180,17 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
 void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) {
   auto options = std::make_shared<RunOptions>();
   CLI::App* command =
-      app.add_subcommand("run", "Run headless trials with the simulated operator; print results");
+      app.add_subcommand("run", "Run headless trials, the robot alone or with the simulated person");
   command->add_option("--scenario", options->scenario, "case_a, case_b, mini, or a scenario path")
       ->capture_default_str();
   command->add_option("--trials", options->trials, "Number of trials (seeds S, S+1, ...)")
       ->capture_default_str();
   command->add_option("--seed", options->seed, "Seed of the first trial")->capture_default_str();
+  command
+      ->add_option("--operator", options->operator_mode,
+                   "none: the robot initialises its tracker itself; sim: and asks the simulated "
+                   "person when it cannot")
+      ->capture_default_str();
   command
       ->add_option("--operator-faults", options->operator_faults,
                    "Probability that the simulated operator answers wrongly")
@@ -232,6 +198,8 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   command->add_option("--report", options->report_path, "Write the report JSON to this file");
   command->add_option("--db", options->db_path, "Results store (SQLite)")->capture_default_str();
   command->add_flag("--quiet", options->quiet, "No progress line");
+  command->add_option("--tree", options->tree_file,
+                      "Run this BT XML instead of the scenario's tree (a tree variant)");
   command
       ->add_option("--jobs", options->jobs,
                    "Trials run at once, each on its own thread (the report is the same)")
@@ -240,6 +208,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
       ->add_option("--groot2-port", options->groot2_port,
                    "Serve Groot2 live monitoring on this port and the next (off by default)")
       ->check(CLI::Range(1, 65534));
+  command->add_flag("--profile", options->profile,
+                    "Print where each trial's wall time goes (physics, sensors, planning, ...)");
+  command->add_option("--profile-json", options->profile_json_path,
+                      "Also write that profile as JSON to this file (per trial and in all)");
   command->callback([&globals, &action, options] {
     action = [&globals, options] { return runTrials(*options, globals); };
   });

@@ -86,24 +86,23 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
       ->required();
   merge->callback([&action, options, sources] {
     action = [options, sources]() -> int {
-      ResultsStore target(options->db);
       int disagreements = 0;
-      for (const std::string& path : *sources) {
-        if (std::filesystem::exists(path) && std::filesystem::exists(options->db) &&
-            std::filesystem::equivalent(path, options->db)) {
-          std::cerr << "evbsort runs merge: " << path << " is the --db store itself\n";
-          return 1;
-        }
-        // Read-only: a store a job is still writing is merged as far as it has come.
-        const ResultsStore source(path, StoreAccess::kReadOnly);
-        const MergeOutcome outcome = mergeStore(target, source, path);
-        std::printf("%s: %d trials added in %d runs, %d already there, %d cut short left out\n",
-                    path.c_str(), outcome.trials_added, outcome.runs_added,
-                    outcome.duplicates_skipped, outcome.unfinished_skipped);
-        for (const std::string& problem : outcome.disagreements) {
-          std::fprintf(stderr, "evbsort runs merge: %s\n", problem.c_str());
-        }
-        disagreements += static_cast<int>(outcome.disagreements.size());
+      try {
+        mergeStoreFiles(options->db, *sources,
+                        [&](const std::string& path, const MergeOutcome& outcome) {
+                          std::printf(
+                              "%s: %d trials added in %d runs, %d already there, %d cut short "
+                              "left out\n",
+                              path.c_str(), outcome.trials_added, outcome.runs_added,
+                              outcome.duplicates_skipped, outcome.unfinished_skipped);
+                          for (const std::string& problem : outcome.disagreements) {
+                            std::fprintf(stderr, "evbsort runs merge: %s\n", problem.c_str());
+                          }
+                          disagreements += static_cast<int>(outcome.disagreements.size());
+                        });
+      } catch (const StoreError& error) {
+        std::cerr << "evbsort runs merge: " << error.what() << '\n';
+        return 1;
       }
       if (disagreements > 0) {
         std::fprintf(stderr,

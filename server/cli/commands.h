@@ -23,5 +23,10 @@ void addServeCommand(CLI::App& app, const GlobalOptions& globals, Action& action
 void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addReportCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addCampaignCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+
+/// The table (or JSON) of `evbsort report DB --by FIELDS [--plot DIR]`; returns the exit code.
+int printStoreReport(const std::string& db, const std::string& by, bool as_json,
+                     const std::string& plot_dir);
 
 }  // namespace evb::server

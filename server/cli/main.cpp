@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   evb::server::addServeCommand(app, globals, action);
   evb::server::addRunsCommand(app, globals, action);
   evb::server::addReportCommand(app, globals, action);
+  evb::server::addCampaignCommand(app, globals, action);
 
   try {
     app.parse(argc, argv);

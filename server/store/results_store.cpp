@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -34,7 +35,8 @@ CREATE TABLE IF NOT EXISTS runs (
   parts_placed INTEGER NOT NULL DEFAULT 0,
   parts_total INTEGER NOT NULL DEFAULT 0,
   failure TEXT NOT NULL DEFAULT '',
-  report TEXT NOT NULL DEFAULT ''
+  report TEXT NOT NULL DEFAULT '',
+  tree TEXT NOT NULL DEFAULT ''
 );
 CREATE TABLE IF NOT EXISTS trials (
   run_id INTEGER NOT NULL REFERENCES runs(id) ON DELETE CASCADE,
@@ -96,6 +98,11 @@ struct ResultsStore::Impl {
   std::string path;
   sqlite3* db = nullptr;
   mutable std::mutex mutex;
+  int schema_version = kStoreSchemaVersion;
+  // The columns read for a run and a part: a read-only store of an older version lacks some,
+  // which then read as empty.
+  std::string run_columns;
+  std::string part_columns;
 
   [[noreturn]] void fail(const std::string& what) const {
     throw StoreError("results store " + path + ": " + what + ": " +
@@ -169,16 +176,35 @@ struct ResultsStore::Impl {
     }
   };
 
-  static constexpr const char* kRunColumns =
-      "id, scenario, seeds, operator, realtime_factor, operator_faults, source, status, "
-      "created_at, "
-      "finished_at, sim_time_s, wall_time_s, parts_placed, parts_total, failure, "
-      "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id), "
-      // Totals over every part recorded: the ended trials and the one going on or interrupted,
-      // the same parts the report rebuilt by runReport counts.
-      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND p.outcome = 'placed'), "
-      "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id), "
-      "(SELECT AVG(t.sim_time_s) FROM trials t WHERE t.run_id = runs.id)";
+  bool hasColumn(const char* table, const char* column) {
+    Statement s(this, (std::string("PRAGMA table_info(") + table + ")").c_str());
+    while (s.step()) {
+      if (s.text(1) == column) return true;
+    }
+    return false;
+  }
+
+  int userVersion() {
+    Statement s(this, "PRAGMA user_version");
+    return s.step() ? static_cast<int>(s.integer(0)) : 0;
+  }
+
+  void chooseColumns() {
+    const bool has_tree = hasColumn("runs", "tree");
+    const bool has_reasons = hasColumn("parts", "failure_reason");
+    run_columns =
+        "id, scenario, seeds, operator, realtime_factor, operator_faults, source, status, "
+        "created_at, finished_at, sim_time_s, wall_time_s, parts_placed, parts_total, failure, "
+        "(SELECT COUNT(*) FROM trials t WHERE t.run_id = runs.id), "
+        // Totals over every part recorded: the ended trials and the one going on or interrupted,
+        // the same parts the report rebuilt by runReport counts.
+        "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id AND p.outcome = 'placed'), "
+        "(SELECT COUNT(*) FROM parts p WHERE p.run_id = runs.id), "
+        "(SELECT AVG(t.sim_time_s) FROM trials t WHERE t.run_id = runs.id), ";
+    run_columns += has_tree ? "tree" : "''";
+    part_columns = "trial, part_id, class, outcome, attempts, time_s, ";
+    part_columns += has_reasons ? "failure_reason, failure_attempt" : "'', 0";
+  }
 
   static StoredRun readRun(const Statement& s) {
     StoredRun run;
@@ -203,6 +229,7 @@ struct ResultsStore::Impl {
     run.trials_placed = static_cast<int>(s.integer(16));
     run.trials_total = static_cast<int>(s.integer(17));
     run.trials_sim_time_s_mean = s.real(18);
+    run.record.tree = s.text(19);
     return run;
   }
 
@@ -231,6 +258,14 @@ struct ResultsStore::Impl {
       exec("ALTER TABLE parts ADD COLUMN failure_attempt INTEGER NOT NULL DEFAULT 0");
     }
   }
+
+  // Brings a store of an older build to this build's tables (its rows stay as they are).
+  void upgradeSchema() {
+    addMissingPartColumns();
+    if (!hasColumn("runs", "tree"))
+      exec("ALTER TABLE runs ADD COLUMN tree TEXT NOT NULL DEFAULT ''");
+    exec(("PRAGMA user_version = " + std::to_string(kStoreSchemaVersion)).c_str());
+  }
 };
 
 ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
@@ -238,7 +273,8 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
   impl_->path = path;
   const int flags = access == StoreAccess::kReadOnly
                         ? SQLITE_OPEN_READONLY | SQLITE_OPEN_FULLMUTEX
-                        : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX;
+                        : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX |
+                              SQLITE_OPEN_URI;  // copyTrials attaches its source read-only
   if (sqlite3_open_v2(path.c_str(), &impl_->db, flags, nullptr) != SQLITE_OK) {
     std::string message = impl_->db != nullptr ? sqlite3_errmsg(impl_->db) : "out of memory";
     sqlite3_close(impl_->db);
@@ -251,6 +287,9 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
       // Fails here, not at the first query, when the file is no results store (or none at all).
       impl_->exec("SELECT id FROM runs LIMIT 1");
       impl_->exec("SELECT trial FROM trials LIMIT 1");
+      const int version = impl_->userVersion();
+      impl_->schema_version = version > 0 ? version : 1;
+      impl_->chooseColumns();
     } catch (...) {
       sqlite3_close(impl_->db);
       impl_->db = nullptr;
@@ -259,13 +298,27 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
     return;
   }
   try {
-    // WAL lets readers (another `evbsort runs list`) proceed while a run writes; NORMAL sync keeps
-    // every committed transaction across a killed process (only an OS crash may lose the last).
-    impl_->exec("PRAGMA journal_mode=WAL");
-    impl_->exec("PRAGMA synchronous=NORMAL");
+    if (access == StoreAccess::kScratch) {
+      // The journal in memory still rolls a failed statement back.
+      impl_->exec("PRAGMA journal_mode=MEMORY");
+      impl_->exec("PRAGMA synchronous=OFF");
+    } else {
+      // WAL lets readers (another `evbsort runs list`) proceed while a run writes; NORMAL sync
+      // keeps every committed transaction across a killed process (only an OS crash may lose the
+      // last).
+      impl_->exec("PRAGMA journal_mode=WAL");
+      impl_->exec("PRAGMA synchronous=NORMAL");
+    }
     impl_->exec("PRAGMA foreign_keys=ON");
+    const int version = impl_->userVersion();
+    if (version > kStoreSchemaVersion) {
+      throw StoreError("results store " + path + " has schema version " + std::to_string(version) +
+                       ", newer than this build's " + std::to_string(kStoreSchemaVersion) +
+                       ": use the evbsort that wrote it, or a newer one");
+    }
     impl_->exec(kSchema);
-    impl_->addMissingPartColumns();
+    impl_->upgradeSchema();
+    impl_->chooseColumns();
     impl_->exec(
         "UPDATE runs SET status = 'interrupted' WHERE status IN ('created', 'running', "
         "'paused')");
@@ -282,15 +335,17 @@ ResultsStore::~ResultsStore() {
 
 const std::string& ResultsStore::path() const { return impl_->path; }
 
+int ResultsStore::schemaVersion() const { return impl_->schema_version; }
+
 std::string ResultsStore::beginRun(const RunRecord& record) {
   std::lock_guard lock(impl_->mutex);
   Impl::Statement s(
       impl_.get(),
       "INSERT INTO runs (scenario, seeds, operator, realtime_factor, operator_faults, "
-      "source, status, created_at) VALUES (?, ?, ?, ?, ?, ?, 'created', ?)");
+      "source, status, created_at, tree) VALUES (?, ?, ?, ?, ?, ?, 'created', ?, ?)");
   s.bind(1, record.scenario).bind(2, json(record.seeds).dump()).bind(3, record.operator_mode);
   s.bind(4, record.realtime_factor).bind(5, record.operator_fault_probability);
-  s.bind(6, record.source).bind(7, nowIso());
+  s.bind(6, record.source).bind(7, nowIso()).bind(8, record.tree);
   s.run();
   return std::to_string(sqlite3_last_insert_rowid(impl_->db));
 }
@@ -382,6 +437,84 @@ void ResultsStore::finishRun(const std::string& run_id, const std::string& statu
   s.run();
 }
 
+void ResultsStore::copyTrials(const ResultsStore& source, const std::string& source_run_id,
+                              const std::string& run_id,
+                              const std::vector<std::pair<int, int>>& numbers) {
+  const auto from = parseId(source_run_id);
+  const auto to = parseId(run_id);
+  if (!from || !to || numbers.empty()) return;
+  const std::string& source_path = source.path();
+  if (source_path.empty() || source_path == ":memory:") {
+    throw StoreError("results store " + path() + ": cannot copy trials from an in-memory store");
+  }
+  // A URI, so that the source is attached read-only; its path's URI characters are escaped.
+  std::string uri = "file:";
+  for (char c : source_path) {
+    if (c == '%' || c == '?' || c == '#') {
+      char escaped[4];
+      std::snprintf(escaped, sizeof(escaped), "%%%02X", static_cast<unsigned char>(c));
+      uri += escaped;
+    } else {
+      uri += c;
+    }
+  }
+  uri += "?mode=ro";
+  std::lock_guard lock(impl_->mutex);
+  {
+    Impl::Statement attach(impl_.get(), "ATTACH DATABASE ? AS merge_source");
+    attach.bind(1, uri);
+    attach.run();
+  }
+  try {
+    bool has_reasons = false;
+    {
+      Impl::Statement s(impl_.get(), "PRAGMA merge_source.table_info(parts)");
+      while (s.step()) has_reasons = has_reasons || s.text(1) == "failure_reason";
+    }
+    impl_->exec(
+        "CREATE TEMP TABLE IF NOT EXISTS merge_numbers (source INTEGER PRIMARY KEY, "
+        "target INTEGER NOT NULL)");
+    Impl::Transaction transaction(impl_.get());
+    impl_->exec("DELETE FROM temp.merge_numbers");
+    {
+      Impl::Statement s(impl_.get(), "INSERT INTO temp.merge_numbers VALUES (?, ?)");
+      for (const auto& [source_trial, trial] : numbers) {
+        s.bind(1, std::int64_t{source_trial}).bind(2, std::int64_t{trial});
+        s.run();
+      }
+    }
+    const char* copies[] = {
+        "INSERT OR REPLACE INTO trials (run_id, trial, seed, sim_time_s, wall_time_s, "
+        "operator_time_s, json) SELECT ?1, m.target, t.seed, t.sim_time_s, t.wall_time_s, "
+        "t.operator_time_s, t.json FROM merge_source.trials t JOIN temp.merge_numbers m ON "
+        "m.source = t.trial WHERE t.run_id = ?2",
+        has_reasons
+            ? "INSERT OR REPLACE INTO parts (run_id, trial, part_id, class, outcome, attempts, "
+              "time_s, failure_reason, failure_attempt) SELECT ?1, m.target, p.part_id, p.class, "
+              "p.outcome, p.attempts, p.time_s, p.failure_reason, p.failure_attempt FROM "
+              "merge_source.parts p JOIN temp.merge_numbers m ON m.source = p.trial WHERE "
+              "p.run_id = ?2 ORDER BY p.trial, p.rowid"
+            : "INSERT OR REPLACE INTO parts (run_id, trial, part_id, class, outcome, attempts, "
+              "time_s) SELECT ?1, m.target, p.part_id, p.class, p.outcome, p.attempts, p.time_s "
+              "FROM merge_source.parts p JOIN temp.merge_numbers m ON m.source = p.trial WHERE "
+              "p.run_id = ?2 ORDER BY p.trial, p.rowid",
+        "INSERT OR IGNORE INTO events (run_id, seq, trial, sim_time_s, type, json) SELECT ?1, "
+        "e.seq, m.target, e.sim_time_s, e.type, e.json FROM merge_source.events e JOIN "
+        "temp.merge_numbers m ON m.source = e.trial WHERE e.run_id = ?2",
+    };
+    for (const char* sql : copies) {
+      Impl::Statement s(impl_.get(), sql);
+      s.bind(1, *to).bind(2, *from);
+      s.run();
+    }
+    transaction.commit();
+  } catch (...) {
+    sqlite3_exec(impl_->db, "DETACH DATABASE merge_source", nullptr, nullptr, nullptr);
+    throw;
+  }
+  impl_->exec("DETACH DATABASE merge_source");
+}
+
 void ResultsStore::deleteRun(const std::string& run_id) {
   const auto id = parseId(run_id);
   if (!id) return;
@@ -395,7 +528,7 @@ std::vector<StoredRun> ResultsStore::listRuns(int limit) const {
   std::lock_guard lock(impl_->mutex);
   Impl::Statement s(
       impl_.get(),
-      (std::string("SELECT ") + Impl::kRunColumns + " FROM runs ORDER BY id DESC LIMIT ?").c_str());
+      ("SELECT " + impl_->run_columns + " FROM runs ORDER BY id DESC LIMIT ?").c_str());
   s.bind(1, std::int64_t{limit});
   std::vector<StoredRun> runs;
   while (s.step()) runs.push_back(Impl::readRun(s));
@@ -406,9 +539,8 @@ std::optional<StoredRun> ResultsStore::run(const std::string& run_id) const {
   const auto id = parseId(run_id);
   if (!id) return std::nullopt;
   std::lock_guard lock(impl_->mutex);
-  Impl::Statement s(
-      impl_.get(),
-      (std::string("SELECT ") + Impl::kRunColumns + " FROM runs WHERE id = ?").c_str());
+  Impl::Statement s(impl_.get(),
+                    ("SELECT " + impl_->run_columns + " FROM runs WHERE id = ?").c_str());
   s.bind(1, *id);
   if (!s.step()) return std::nullopt;
   return Impl::readRun(s);
@@ -419,9 +551,9 @@ std::vector<StoredPart> ResultsStore::parts(const std::string& run_id) const {
   const auto id = parseId(run_id);
   if (!id) return parts;
   std::lock_guard lock(impl_->mutex);
-  Impl::Statement s(impl_.get(),
-                    "SELECT trial, part_id, class, outcome, attempts, time_s, failure_reason, "
-                    "failure_attempt FROM parts WHERE run_id = ? ORDER BY trial, rowid");
+  Impl::Statement s(impl_.get(), ("SELECT " + impl_->part_columns +
+                                  " FROM parts WHERE run_id = ? ORDER BY trial, rowid")
+                                     .c_str());
   s.bind(1, *id);
   while (s.step()) {
     StoredPart part;
@@ -519,9 +651,13 @@ std::vector<StoredTrial> ResultsStore::trials(const std::string& run_id) const {
   const auto id = parseId(run_id);
   if (!id) return trials;
   std::lock_guard lock(impl_->mutex);
-  Impl::Statement s(impl_.get(), "SELECT trial, json FROM trials WHERE run_id = ? ORDER BY trial");
+  Impl::Statement s(impl_.get(),
+                    "SELECT trial, json, seed FROM trials WHERE run_id = ? ORDER BY trial");
   s.bind(1, *id);
-  while (s.step()) trials.push_back({static_cast<int>(s.integer(0)), s.text(1)});
+  while (s.step()) {
+    trials.push_back(
+        {static_cast<int>(s.integer(0)), s.text(1), static_cast<std::uint64_t>(s.integer(2))});
+  }
   return trials;
 }
 

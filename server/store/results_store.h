@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace evb::server {
@@ -23,7 +24,8 @@ struct RunRecord {
   std::string operator_mode;         // "web" | "auto"
   double realtime_factor = 0.0;
   double operator_fault_probability = 0.0;
-  std::string source;  // "serve" | "run" (headless command line)
+  std::string source;  // "serve" | "run" (headless command line) | "campaign"
+  std::string tree;    // the tree variant the trials ran ("" = each scenario's own tree)
 };
 
 /// A run as the store knows it: its record plus its latest progress.
@@ -67,15 +69,24 @@ struct StoredPart {
   int failure_attempt = 0;       // the grasp attempts made by then
 };
 
-/// One ended trial as recorded: its number in the run (from 1) and its `trials[i]` report JSON.
+/// One ended trial as recorded: its number in the run (from 1), its `trials[i]` report JSON and
+/// the seed that JSON names (0 when it names none).
 struct StoredTrial {
   int trial = 0;
   std::string json;
+  std::uint64_t seed = 0;
 };
+
+/// The version of the store's tables this build writes (SQLite's user_version). Version 1 is a
+/// store of earlier builds (no version set, no `tree` column); 2 added the run's tree variant.
+inline constexpr int kStoreSchemaVersion = 2;
 
 /// How a store is opened. Read-only leaves the file as it is (no schema update, no runs marked as
 /// interrupted), for reading a store another process may still be writing (a merge's sources).
-enum class StoreAccess { kReadWrite, kReadOnly };
+/// Scratch is a new file that nothing reads until its writer renames it into place (a merge's
+/// result): no journal on disk and no syncs, so a big copy writes its pages once; a crash leaves
+/// a file to throw away. Every later read-write open turns the file into an ordinary store.
+enum class StoreAccess { kReadWrite, kReadOnly, kScratch };
 
 /// The SQLite results store. Thread-safe (one connection behind a mutex). Guarantees: every call
 /// that returns has committed its rows; past runs are listed after a restart; runs that were still
@@ -83,13 +94,17 @@ enum class StoreAccess { kReadWrite, kReadOnly };
 class ResultsStore {
  public:
   /// Opens (creating if needed) the store at `path`; ":memory:" gives a private in-memory store.
-  /// Marks runs left unfinished by a previous process as interrupted. Throws StoreError.
+  /// Marks runs left unfinished by a previous process as interrupted. Throws StoreError, also for
+  /// a read-write open of a file a newer build wrote (schema version above kStoreSchemaVersion).
+  /// A read-only open reads older versions as they are (missing fields read as empty).
   explicit ResultsStore(const std::string& path, StoreAccess access = StoreAccess::kReadWrite);
   ~ResultsStore();
   ResultsStore(const ResultsStore&) = delete;
   ResultsStore& operator=(const ResultsStore&) = delete;
 
   const std::string& path() const;
+  /// The schema version of the file as opened (a read-write open upgrades an older file first).
+  int schemaVersion() const;
 
   /// Inserts a new run with status "created"; returns its id ("1", "2", ...; never reused).
   std::string beginRun(const RunRecord& record);
@@ -105,6 +120,13 @@ class ResultsStore {
   /// Ends the run: final status, the whole report JSON (may be empty), the failure reason if any.
   void finishRun(const std::string& run_id, const std::string& status,
                  const std::string& report_json, const std::string& failure = "");
+  /// Copies ended trials of run `source_run_id` of the store file `source` into run `run_id` of
+  /// this store, in one transaction: each trial's row, its parts and its events (their sequences
+  /// kept), renumbered by `numbers` (source trial -> trial here). The rows go from file to file
+  /// inside SQLite (ATTACH), as a merge copies millions of events. Throws StoreError, also for an
+  /// in-memory source.
+  void copyTrials(const ResultsStore& source, const std::string& source_run_id,
+                  const std::string& run_id, const std::vector<std::pair<int, int>>& numbers);
   /// Removes a run and everything recorded for it (a run whose creation failed).
   void deleteRun(const std::string& run_id);
 

@@ -15,6 +15,8 @@ std::string fieldOf(const StoredRun& run, const std::string& field) {
   if (field == "scenario") return run.record.scenario;
   if (field == "operator") return run.record.operator_mode;
   if (field == "source") return run.record.source;
+  // Runs on the scenario's own tree (every run before tree variants) say so in one word.
+  if (field == "tree") return run.record.tree.empty() ? "default" : run.record.tree;
   if (field == "faults") {
     char text[32];
     std::snprintf(text, sizeof(text), "%g", run.record.operator_fault_probability);
@@ -55,8 +57,8 @@ Spread spreadOf(std::vector<double> values) {
 }
 
 const std::vector<std::string>& groupFields() {
-  static const std::vector<std::string> fields = {"scenario", "operator", "faults", "source",
-                                                  "run"};
+  static const std::vector<std::string> fields = {"scenario", "operator", "tree",
+                                                  "faults",   "source",   "run"};
   return fields;
 }
 
@@ -88,18 +90,26 @@ std::vector<GroupStatistics> trialStatistics(const ResultsStore& store,
       ++g.trials;
       g.trial_times.push_back(doc.value("sim_time_s", 0.0));
       requests[key].push_back(doc.value("operator_requests", 0.0));
-      const json classes = doc.value("classes", json::object());
-      for (const auto& [name, figures] : classes.items()) {
-        ClassStatistics& c = g.classes[name];
-        c.placed += figures.value("placed", 0);
-        c.total += figures.value("total", 0);
-        c.times.push_back(figures.value("time_s", 0.0));
-        g.placed += figures.value("placed", 0);
-        g.total += figures.value("total", 0);
+      // Read in place: value() would copy the trial's classes and parts.
+      const auto classes = doc.find("classes");
+      if (classes != doc.end() && classes->is_object()) {
+        for (const auto& [name, figures] : classes->items()) {
+          ClassStatistics& c = g.classes[name];
+          c.placed += figures.value("placed", 0);
+          c.total += figures.value("total", 0);
+          c.times.push_back(figures.value("time_s", 0.0));
+          g.placed += figures.value("placed", 0);
+          g.total += figures.value("total", 0);
+        }
       }
-      for (const json& part : doc.value("parts", json::array())) {
-        if (part.value("outcome", "") == "placed")
-          part_times[key].push_back(part.value("time_s", 0.0));
+      const auto parts = doc.find("parts");
+      if (parts != doc.end() && parts->is_array()) {
+        std::vector<double>& times = part_times[key];
+        for (const json& part : *parts) {
+          const auto outcome = part.find("outcome");
+          if (outcome != part.end() && *outcome == "placed")
+            times.push_back(part.value("time_s", 0.0));
+        }
       }
     }
   }

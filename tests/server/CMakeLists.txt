@@ -22,3 +22,10 @@ if(TARGET evbsort)
   target_compile_definitions(evb_bt_log_export_tests PRIVATE EVB_EVBSORT="$<TARGET_FILE:evbsort>")
   add_dependencies(evb_bt_log_export_tests evbsort)
 endif()
+# What the page's 3D view and plots are fed: state fields, the 3D scene, the served libraries.
+evb_add_test_suite(evb_server_scene_tests unit
+  SOURCES scene_view_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json)
+evb_add_test_suite(evb_server_arm_state_tests e2e TIMEOUT 300
+  SOURCES run_arm_state_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json)

@@ -3,6 +3,7 @@
 #include "server/store/store_merge.h"
 
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -130,6 +131,118 @@ TEST(TrialStatistics, WilsonIntervalsAndSpreadsMatchTheTextbook) {
   EXPECT_NEAR(s.std, 1.2910, 1e-4);
   EXPECT_DOUBLE_EQ(s.min, 1.0);
   EXPECT_DOUBLE_EQ(s.max, 4.0);
+}
+
+// Runs SQL on a store file behind the store's back (to make it look like another build's).
+void execSql(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  char* message = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &message);
+  EXPECT_EQ(rc, SQLITE_OK) << (message != nullptr ? message : "");
+  sqlite3_free(message);
+  sqlite3_close(db);
+}
+
+TEST(StoreMerge, CopiesEachTrialsPartsAndEventsAndKeepsTreeVariantsApart) {
+  const std::string source_path = tempStore("merge_copy_source");
+  const std::string target_path = tempStore("merge_copy_target");
+  {
+    ResultsStore source(source_path);
+    addRun(source, "mini", {1, 2}, 2);
+    std::vector<StoredEvent> events;
+    for (int trial = 1; trial <= 2; ++trial) {
+      for (int i = 0; i < 3 * trial; ++i) {
+        events.push_back({static_cast<std::uint64_t>(events.size() + 1), trial, 0.5 * i, "status",
+                          "{\"trial\":" + std::to_string(trial) + "}"});
+      }
+    }
+    source.appendEvents("1", events);
+    // The same scenario and seed on another tree is another trial, with other figures.
+    RunRecord variant;
+    variant.scenario = "mini";
+    variant.seeds = {1};
+    variant.operator_mode = "auto";
+    variant.source = "campaign";
+    variant.tree = "brackets_only";
+    const std::string id = source.beginRun(variant);
+    source.recordTrial(id, 1, trialJson(1, 1, 70.0, 5.0));
+    source.finishRun(id, "finished", "");
+  }
+  int calls = 0;
+  mergeStoreFiles(target_path, {source_path}, [&](const std::string& name, const MergeOutcome& o) {
+    ++calls;
+    EXPECT_EQ(name, source_path);
+    EXPECT_EQ(o.trials_added, 3);
+    EXPECT_TRUE(o.disagreements.empty());
+  });
+  EXPECT_EQ(calls, 1);
+  EXPECT_FALSE(std::filesystem::exists(target_path + ".partial"));
+  ResultsStore target(target_path);
+  EXPECT_EQ(target.schemaVersion(), kStoreSchemaVersion);
+  const std::vector<StoredRun> runs = target.listRuns();
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].record.tree, "brackets_only");  // newest first
+  EXPECT_EQ(runs[1].record.tree, "");
+  // Every trial's parts and events, numbered as in the merged run.
+  EXPECT_EQ(target.parts(runs[1].id).size(), 4u);
+  EXPECT_EQ(target.eventCount(runs[1].id), 9);
+  int second_trial_events = 0;
+  for (const StoredEvent& e : target.events(runs[1].id)) second_trial_events += e.trial == 2;
+  EXPECT_EQ(second_trial_events, 6);
+  // No report was stored: the store builds it from the merged trials.
+  const nlohmann::json report = nlohmann::json::parse(*target.runReport(runs[1].id));
+  EXPECT_EQ(report["trials"].size(), 2u);
+  EXPECT_EQ(report["summary"]["placed"], 4);
+
+  const std::vector<GroupStatistics> by_tree = trialStatistics(target, {"tree"});
+  ASSERT_EQ(by_tree.size(), 2u);
+  EXPECT_EQ(by_tree[0].key.at("tree"), "default");
+  EXPECT_EQ(by_tree[1].key.at("tree"), "brackets_only");
+  EXPECT_EQ(by_tree[1].placed, 1);
+  // Merging the source again into the existing target adds nothing.
+  mergeStoreFiles(target_path, {source_path}, [](const std::string&, const MergeOutcome& o) {
+    EXPECT_EQ(o.trials_added, 0);
+    EXPECT_EQ(o.duplicates_skipped, 3);
+  });
+  EXPECT_THROW(mergeStoreFiles(target_path, {target_path}, {}), StoreError);
+  for (const std::string& path : {source_path, target_path}) std::filesystem::remove(path);
+}
+
+TEST(StoreMerge, ReadsAnOlderSchemaAndNamesANewerOne) {
+  const std::string old_path = tempStore("merge_old_schema");
+  const std::string new_path = tempStore("merge_new_schema");
+  {
+    ResultsStore old_store(old_path);
+    addRun(old_store, "mini", {5}, 1);
+    ResultsStore new_store(new_path);
+    addRun(new_store, "mini", {6}, 1);
+  }
+  // The store of an earlier build: no tree column, no version.
+  execSql(old_path, "ALTER TABLE runs DROP COLUMN tree; PRAGMA user_version = 0;");
+  execSql(new_path, "PRAGMA user_version = 99;");
+  ResultsStore target(":memory:");
+  {
+    const ResultsStore old_store(old_path, StoreAccess::kReadOnly);
+    EXPECT_EQ(old_store.schemaVersion(), 1);
+    EXPECT_EQ(old_store.listRuns().at(0).record.tree, "");
+    EXPECT_EQ(mergeStore(target, old_store, "old.db").trials_added, 1);
+  }
+  const ResultsStore new_store(new_path, StoreAccess::kReadOnly);
+  EXPECT_EQ(new_store.schemaVersion(), 99);
+  try {
+    mergeStore(target, new_store, "new.db");
+    ADD_FAILURE() << "a store of a newer schema was merged";
+  } catch (const StoreError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("new.db has schema version 99"), std::string::npos) << message;
+    EXPECT_NE(message.find("version " + std::to_string(kStoreSchemaVersion)), std::string::npos)
+        << message;
+  }
+  // Written to, the newer store is refused outright; the older one is upgraded.
+  EXPECT_THROW(ResultsStore{new_path}, StoreError);
+  EXPECT_EQ(ResultsStore(old_path).schemaVersion(), kStoreSchemaVersion);
+  for (const std::string& path : {old_path, new_path}) std::filesystem::remove(path);
 }
 
 }  // namespace
