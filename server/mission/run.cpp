@@ -4,6 +4,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -68,7 +69,8 @@ struct Run::Impl : bt::StatusObserver {
     trial_options.scenario = config.scenario;
     trial_options.source_root = config.source_root;
     trial_options.seed = config.seed;
-    trial_options.person.answers_requests = config.operator_mode == OperatorMode::kAuto;
+    trial_options.person.answers_requests = config.operator_mode == OperatorMode::kSim;
+    trial_options.robot.operator_mode = config.operator_mode;
     trial_options.person.fault_probability = config.operator_fault_probability;
     trial = std::make_unique<mission::SimulatedTrial>(trial_options);
     world = &trial->world();
@@ -76,8 +78,10 @@ struct Run::Impl : bt::StatusObserver {
 
     const sim::Scenario& scenario = world->scenario();
     skills::registerSkills(factory, robot);
-    // The scenario's tree (it includes the subtrees it uses, as BehaviorTree.CPP files do).
-    const std::string main_id = factory.registerBehaviorTreeFromFile(scenario.tree_file);
+    // The scenario's tree, or the variant the run was given (either includes the subtrees it
+    // uses, as BehaviorTree.CPP files do).
+    const std::string main_id = factory.registerBehaviorTreeFromFile(
+        config.tree_file.empty() ? scenario.tree_file : config.tree_file);
     bt::Blackboard::Ptr blackboard = bt::Blackboard::create();
     blackboard->set("n_view_points", bt::Any(static_cast<int>(scenario.view_points.size())));
     for (sim::PartClass part_class : sim::kAllPartClasses) {
@@ -180,6 +184,7 @@ struct Run::Impl : bt::StatusObserver {
 
   void loop() {
     std::lock_guard world_lock(world_mutex);
+    const sim::ProfileRecording recording(config.profile ? &profile : nullptr);
     const auto wall_start = std::chrono::steady_clock::now();
     const double sim_start = world->time();
     status = RunStatus::kRunning;
@@ -187,6 +192,7 @@ struct Run::Impl : bt::StatusObserver {
     int tick = 0;
     double next_snapshot_s = 0.0;
     std::uint64_t last_request = 0;
+    bool desk_open = false;
     while (true) {
       runCommands();
       if (stop_requested) {
@@ -211,6 +217,7 @@ struct Run::Impl : bt::StatusObserver {
         trial->step(kControlPeriodS);
         if (++tick % kTicksPerTreeTick == 0) {
           tree.setTime(world->time());
+          const sim::ProfileScope timed(sim::ProfileSection::kTree);
           const bt::NodeStatus root = tree.tickExactlyOnce();
           if (bt::isCompleted(root)) {
             status = RunStatus::kFinished;
@@ -231,6 +238,10 @@ struct Run::Impl : bt::StatusObserver {
                           {"class", std::string(sim::toString(request->part_class))},
                           {"rejection", request->last_rejection.value_or("")}});
       }
+      // The end of the operator's wait (accepted, answered or cancelled), for the run's timeline.
+      const bool open = robot->desk().isOpen();
+      if (desk_open && !open) emit("operator", {{"request_id", last_request}, {"closed", true}});
+      desk_open = open;
       if (world->time() >= next_snapshot_s) {
         next_snapshot_s = world->time() + kSnapshotPeriodS;
         wall_time_s =
@@ -262,8 +273,9 @@ struct Run::Impl : bt::StatusObserver {
   // takes real time, so a web-operator request is waited for at real time at least.
   void pace(std::chrono::steady_clock::time_point wall_start, double sim_start) {
     double factor = config.realtime_factor;
-    const bool waiting_for_person =
-        config.operator_mode == OperatorMode::kWeb && robot->desk().isOpen();
+    const bool waiting_for_person = (config.operator_mode == OperatorMode::kWeb ||
+                                     config.operator_mode == OperatorMode::kAssist) &&
+                                    robot->desk().isOpen();
     if (waiting_for_person && (factor <= 0.0 || factor > 1.0)) factor = 1.0;
     if (factor <= 0.0) {
       paced_reference.reset();
@@ -286,6 +298,7 @@ struct Run::Impl : bt::StatusObserver {
 
   // ------------------------------------------------------------------------ snapshots
   void publish(RunStatus current) {
+    const sim::ProfileScope timed(sim::ProfileSection::kSnapshots);
     auto snap = std::make_shared<RunSnapshot>();
     snap->status = current;
     snap->sim_time_s = world->time();
@@ -316,6 +329,7 @@ struct Run::Impl : bt::StatusObserver {
       o.shape = obstacle.spec.shape.kind == sim::ObstacleShapeSpec::Kind::kBox ? "box" : "cylinder";
       o.size_x_m = obstacle.spec.shape.size_m.x();
       o.size_y_m = obstacle.spec.shape.size_m.y();
+      o.size_z_m = obstacle.spec.shape.size_m.z();
       snap->obstacles.push_back(o);
     }
     const std::vector<sim::PartState> parts = world->partStates();
@@ -335,6 +349,8 @@ struct Run::Impl : bt::StatusObserver {
     }
     snap->parts_total = static_cast<int>(parts.size());
     if (auto held = world->heldPartId()) snap->held_part = *held;
+    publishArm(*snap);
+    snap->operator_waiting = robot->desk().isOpen();
     const bt::TreeSnapshot tree_view = tree_snapshot->snapshot();
     std::string deepest;
     int deepest_depth = -1;
@@ -373,6 +389,62 @@ struct Run::Impl : bt::StatusObserver {
     snapshot = std::move(snap);
   }
 
+  // The arm's joints and its planned tool path, for the 3D view. A trajectory is sampled at
+  // kPathSamples instants (its waypoints may be dense), once: a plan lives for many snapshots.
+  void publishArm(RunSnapshot& snap) {
+    const sim::RobotModel& model = world->robot();
+    const std::vector<std::string>& names = model.armJoints();
+    const std::vector<double> q = world->armJointPositions();
+    for (std::size_t i = 0; i < names.size() && i < q.size(); ++i) {
+      snap.arm_joints.emplace_back(names[i], q[i]);
+    }
+    std::vector<PlannedPath> paths;
+    for (const sim::JointTrajectory* trajectory : robot->armExecutor().plannedTrajectories()) {
+      if (trajectory->empty()) continue;
+      const auto same = [&](const PlannedPath& known) {
+        return known.trajectory == trajectory && known.points == trajectory->times_s.size() &&
+               known.duration_s == trajectory->duration_s() &&
+               known.start == trajectory->positions_rad.front();
+      };
+      auto known = std::find_if(planned_paths.begin(), planned_paths.end(), same);
+      paths.push_back(known != planned_paths.end() ? std::move(*known)
+                                                   : samplePath(model, *trajectory));
+      snap.arm_path_B.insert(snap.arm_path_B.end(), paths.back().path_B.begin(),
+                             paths.back().path_B.end());
+    }
+    planned_paths = std::move(paths);
+  }
+
+  struct PlannedPath {
+    const sim::JointTrajectory* trajectory = nullptr;  // identifies it with the three below
+    std::size_t points = 0;
+    double duration_s = 0.0;
+    sim::ArmConfig start = sim::ArmConfig::Zero();
+    std::vector<Eigen::Vector3d> path_B;
+  };
+
+  static PlannedPath samplePath(const sim::RobotModel& model,
+                                const sim::JointTrajectory& trajectory) {
+    constexpr int kPathSamples = 48;
+    PlannedPath planned{&trajectory,
+                        trajectory.times_s.size(),
+                        trajectory.duration_s(),
+                        trajectory.positions_rad.front(),
+                        {}};
+    const bool timed = trajectory.velocities_radps.size() == trajectory.times_s.size();
+    const int samples =
+        timed ? kPathSamples : static_cast<int>(trajectory.positions_rad.size()) - 1;
+    for (int k = 0; k <= samples; ++k) {
+      const sim::ArmConfig q_k = timed
+                                     ? trajectory.positionAt(trajectory.duration_s() * k / samples)
+                                     : trajectory.positions_rad[k];
+      const std::vector<double> q_rad(q_k.data(), q_k.data() + q_k.size());
+      planned.path_B.push_back(
+          model.framePoseInBase(model.gripper().tool_frame, q_rad).translation());
+    }
+    return planned;
+  }
+
   // The class picture for the operator page, read once per class.
   std::string classPicture(const std::string& path) {
     auto cached = pictures.find(path);
@@ -399,8 +471,10 @@ struct Run::Impl : bt::StatusObserver {
   std::map<std::string, double> class_started_s;
   std::map<std::string, double> class_time_s;
   std::map<std::string, std::string> pictures;
+  std::vector<PlannedPath> planned_paths;  // the tool paths of the arm's plan, as last published
 
-  std::mutex world_mutex;  // held by the run thread while it lives
+  std::mutex world_mutex;     // held by the run thread while it lives
+  sim::TrialProfile profile;  // the run thread's, when config.profile
   std::thread thread;
   std::atomic<bool> thread_alive{false};
   std::atomic<bool> stop_requested{false};
@@ -487,6 +561,15 @@ std::optional<OperatorRequest> Run::pendingOperatorRequest() const {
   return impl_->call([impl = impl_.get()] { return impl->robot->desk().request(); });
 }
 
+std::optional<TrackingOutcome> Run::operatorProposal() const {
+  return impl_->call([impl = impl_.get()]() -> std::optional<TrackingOutcome> {
+    const mission::OperatorDesk& desk = impl->robot->desk();
+    const std::optional<OperatorRequest> request = desk.request();
+    if (!request || !request->proposed || !desk.awaitingAcceptance()) return std::nullopt;
+    return desk.lastOutcome();
+  });
+}
+
 std::string Run::operatorPicture(const OperatorRequest& request) const {
   return impl_->call([&] { return impl_->classPicture(request.picture_path); });
 }
@@ -524,6 +607,11 @@ TrialResult Run::trialResult() const {
   return impl_->call([impl = impl_.get()] { return impl->trialResult(); });
 }
 
+sim::TrialProfile Run::profile() const {
+  std::lock_guard lock(impl_->world_mutex);  // the run thread holds it while it records
+  return impl_->profile;
+}
+
 std::vector<std::string> Run::classOrder() const {
   std::vector<std::string> order;
   for (const sim::CollectionStep& step : impl_->world->scenario().collection_order) {
@@ -535,6 +623,7 @@ std::vector<std::string> Run::classOrder() const {
 std::string Run::reportJson() const {
   MissionReport report;
   report.scenario = impl_->world->scenario().name;
+  report.operator_mode = std::string(toString(impl_->config.operator_mode));
   report.class_order = classOrder();
   report.trials.push_back(trialResult());
   return toJson(report);

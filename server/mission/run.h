@@ -13,24 +13,28 @@
 
 #include "server/mission/mission_report.h"
 #include "server/mission/operator_desk.h"
+#include "server/mission/operator_mode.h"
+#include "sim/profile.h"
 #include "sim/types.h"
 
 namespace evb::server {
 
-enum class OperatorMode { kWeb, kAuto };
+using mission::OperatorMode;
 
 /// What a user chooses when creating a run (REST `POST /api/runs` or `evbsort run`).
 struct RunConfig {
   std::string scenario = "mini";  // case_a | case_b | mini | a path to a scenario JSON
   std::uint64_t seed = 1;
-  OperatorMode operator_mode = OperatorMode::kAuto;
+  OperatorMode operator_mode = OperatorMode::kSim;
   double realtime_factor = 0.0;             // 0 = as fast as possible; 1 = real time (GUI runs)
-  double operator_fault_probability = 0.0;  // auto operator answers wrongly with this probability
+  double operator_fault_probability = 0.0;  // the simulated person answers wrongly this often
   std::string source_root;                  // repository root (assets/)
   // Groot2 live monitoring of the tree on this port and the next (docs/bt.md); off when unset.
   // Creating the run throws mission::Groot2PortError when a port is taken.
   std::optional<int> groot2_port;
   std::string groot2_host = "127.0.0.1";  // the address the Groot2 publisher binds
+  bool profile = false;  // time the trial's parts (sim/profile.h); changes nothing simulated
+  std::string tree_file;  // a BT XML to run instead of the scenario's tree (a tree variant)
 };
 
 enum class RunStatus { kCreated, kRunning, kPaused, kFinished, kStopped, kFailed };
@@ -82,6 +86,7 @@ struct RunSnapshot {
     sim::Pose2 pose;
     std::string shape;                  // "box" | "cylinder"
     double size_x_m = 0, size_y_m = 0;  // box extents or 2 * radius
+    double size_z_m = 0;                // height
   };
   std::vector<Obstacle> obstacles;
   struct Part {
@@ -92,6 +97,11 @@ struct RunSnapshot {
   };
   std::vector<Part> parts;
   std::optional<std::string> held_part;
+  // The arm for the 3D view: true joint positions by URDF joint name, and the tool frame's path
+  // (in B, as planned) over the trajectory it follows and those queued after it.
+  std::vector<std::pair<std::string, double>> arm_joints;
+  std::vector<Eigen::Vector3d> arm_path_B;
+  bool operator_waiting = false;  // a request is open at the operator desk
   std::vector<TreeNodeView> tree;
   std::optional<std::string> failure;  // why the run failed, when status is kFailed
 };
@@ -132,6 +142,9 @@ class Run {
   std::shared_ptr<const CameraImage> camera() const;  // null before the first frame
 
   std::optional<OperatorRequest> pendingOperatorRequest() const;
+  /// The robot's proposed pose (with its overlay) while a request waits for a person to accept
+  /// it (assist mode); nothing otherwise.
+  std::optional<TrackingOutcome> operatorProposal() const;
   /// PNG bytes of the class picture a request shows (its init points marked); empty if missing.
   std::string operatorPicture(const OperatorRequest& request) const;
   /// Tracks the clicked points on the request's frame. Throws RunStateError when no request is
@@ -149,6 +162,9 @@ class Run {
   TrialResult trialResult() const;
   /// The scenario's collection order of the classes ("cover_plate_a", ...).
   std::vector<std::string> classOrder() const;
+  /// Where the run thread's wall time went (all zero unless config().profile); complete once the
+  /// run has ended.
+  sim::TrialProfile profile() const;
 
   using EventListener = std::function<void(const RunEvent&)>;
   /// Listeners are called on the run thread; they must be quick (queue and return).

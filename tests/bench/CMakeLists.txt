@@ -5,6 +5,7 @@ add_library(evb_bench STATIC
   bt_bench.cpp
   sensors_bench.cpp
   perception_bench.cpp
+  self_init_bench.cpp
   arm_bench.cpp
   nav_bench.cpp
   nav_world_bench.cpp  # the real worlds, through the mission's robot
