@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-#include <chrono>
 
 #include "tests/planning/nav_sim.h"
 
@@ -55,16 +54,13 @@ TEST(AStarTest, ViewPointToOtherSideGoesAroundTheTableAndIsFast) {
   Costmap cm(map);
   AStar astar;
   testing::WorkstationPoses poses;
-  const auto t0 = std::chrono::steady_clock::now();
+  // How fast is the nav benchmark's figure (astar_plan_ms), not a wall-clock assertion here.
   PlanResult r = astar.plan(cm, poses.view_top, poses.view_bottom);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_TRUE(r.ok) << r.reason;
   // Around a KR500 (|x| > 2.35 somewhere) since the table and robots block the middle.
   double max_abs_x = 0.0;
   for (const auto& p : r.path) max_abs_x = std::max(max_abs_x, std::abs(p.x));
   EXPECT_GT(max_abs_x, 2.35);
-  EXPECT_LT(ms, 100.0);  // wall time on a loaded CI machine; the benchmark measures it properly
 }
 
 TEST(AStarTest, GoalInCollisionAndUnreachableGoalFailWithReasons) {
