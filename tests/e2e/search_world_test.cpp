@@ -20,7 +20,7 @@ std::set<std::string> ids(const std::vector<NamedPose>& poses) {
   return out;
 }
 
-TEST(WorldSearch, TheOperatorIsAskedOnlyWhereTheDepthImageShowsSomethingOfTheClass) {
+TEST(WorldSearch, OnlyWhatTheDepthImageShowsOfTheClassIsTriedAndTheRobotFindsItItself) {
   testing::WorldRobot setup("case_a", 1, /*arm_at_look_at_table=*/true);
   mission::KmrRobot& robot = *setup.robot;
   // Beside the five plates A: no bracket lies on this side of the tray.
@@ -34,12 +34,13 @@ TEST(WorldSearch, TheOperatorIsAskedOnlyWhereTheDepthImageShowsSomethingOfTheCla
   EXPECT_EQ(robot.desk().requests(), 0);
   EXPECT_FALSE(robot.desk().request().has_value());
 
+  // A plate A is in view: the robot initialises its tracker on it by itself, asking nobody.
   robot.startDetection(sim::PartClass::kCoverPlateA, std::nullopt);
-  EXPECT_TRUE(robot.detectionProgress().isRunning()) << robot.detectionProgress().reason;
-  ASSERT_TRUE(robot.desk().request().has_value());
-  EXPECT_EQ(robot.desk().request()->part_class, sim::PartClass::kCoverPlateA);
-  EXPECT_EQ(robot.desk().requests(), 1);
-  robot.cancelDetection();
+  EXPECT_EQ(robot.detectionProgress().state, Progress::State::kSucceeded)
+      << robot.detectionProgress().reason;
+  EXPECT_EQ(robot.detection().part_class, sim::PartClass::kCoverPlateA);
+  EXPECT_EQ(robot.desk().requests(), 0);
+  EXPECT_EQ(robot.detectionDriver().selfInitialisations(), 1);
 }
 
 TEST(WorldSearch, ViewPointsGoFirstWhereTheDepthImagesShowedTheClass) {
