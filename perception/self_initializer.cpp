@@ -184,13 +184,14 @@ void SelfInitializer::lieFlat(TrackResult& track, const Eigen::Isometry3d& X_WC,
   if (tilt > config_.max_tilt_rad || std::abs(height) > config_.max_floor_offset_m) {
     track.verdict = Verdict::kRejected;
     track.reason = "the tracked pose does not lie flat on the tray floor (tilted " +
-                   std::to_string(tilt * 180.0 / M_PI) + " deg, " +
-                   std::to_string(1e3 * height) + " mm above it)";
+                   std::to_string(tilt * 180.0 / M_PI) + " deg, " + std::to_string(1e3 * height) +
+                   " mm above it)";
     return;
   }
   const Eigen::Vector3d x = X_WO.linear().col(0);
   Eigen::Isometry3d flat = Eigen::Isometry3d::Identity();
-  flat.linear() = Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  flat.linear() =
+      Eigen::AngleAxisd(std::atan2(x.y(), x.x()), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   flat.translation() = Eigen::Vector3d(X_WO.translation().x(), X_WO.translation().y(), floor_z_m);
   track.X_CO = X_WC.inverse() * flat;
 }

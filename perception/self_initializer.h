@@ -60,9 +60,9 @@ struct SelfInitResult {
   bool accepted = false;
   TrackResult track;  // the accepted one, else the best rejected (verdict says which)
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // accepted: from the camera estimate
-  int hypotheses = 0;  // supported by the map
-  int tracked = 0;     // tried through the tracker
-  std::string reason;  // why nothing was accepted
+  int hypotheses = 0;                                      // supported by the map
+  int tracked = 0;                                         // tried through the tracker
+  std::string reason;                                      // why nothing was accepted
   double elapsed_ms = 0.0;
   double cpu_ms = 0.0;
 };

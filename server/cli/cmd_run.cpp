@@ -1,5 +1,6 @@
-// `evbsort run`: headless trials of a scenario, the robot alone or with the simulated person; prints the results
-// table of the paper's form, writes the report JSON and records everything in the results store.
+// `evbsort run`: headless trials of a scenario, the robot alone or with the simulated person;
+// prints the results table of the paper's form, writes the report JSON and records everything in
+// the results store.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -34,7 +35,7 @@ struct RunOptions {
   bool quiet = false;
   int jobs = 1;
   std::optional<int> groot2_port;
-  std::string tree_file;  // a tree variant instead of the scenario's tree
+  std::string tree_file;          // a tree variant instead of the scenario's tree
   bool profile = false;           // print where each trial's wall time went
   std::string profile_json_path;  // and write it as JSON here (implies profile)
 };
@@ -63,7 +64,8 @@ std::string formatProfile(const sim::TrialProfile& trials, const sim::TrialProfi
   row("total", trials.total_s, 0);
   const int store = static_cast<int>(sim::ProfileSection::kStore);
   std::snprintf(line, sizeof(line), "store (main thread, beside the runs): %.3f s in %llu calls\n",
-                main_thread.seconds[store], static_cast<unsigned long long>(main_thread.calls[store]));
+                main_thread.seconds[store],
+                static_cast<unsigned long long>(main_thread.calls[store]));
   out += line;
   return out;
 }
@@ -88,10 +90,13 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   if (options.operator_faults < 0.0 || options.operator_faults > 1.0) {
     throw std::invalid_argument("--operator-faults must be a probability in [0, 1]");
   }
-  const std::optional<OperatorMode> operator_mode = mission::parseOperatorMode(options.operator_mode);
-  if (!operator_mode || (*operator_mode != OperatorMode::kNone && *operator_mode != OperatorMode::kSim)) {
+  const std::optional<OperatorMode> operator_mode =
+      mission::parseOperatorMode(options.operator_mode);
+  if (!operator_mode ||
+      (*operator_mode != OperatorMode::kNone && *operator_mode != OperatorMode::kSim)) {
     throw std::invalid_argument("--operator must be none or sim for a headless run, not '" +
-                                options.operator_mode + "' (web and assist need a person: use evbsort serve)");
+                                options.operator_mode +
+                                "' (web and assist need a person: use evbsort serve)");
   }
   const bool profile = options.profile || !options.profile_json_path.empty();
   sim::TrialProfile main_profile;
@@ -167,7 +172,8 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
       const int store_index = static_cast<int>(sim::ProfileSection::kStore);
       json["store_main_thread_wall_s"] = main_profile.seconds[store_index];
       std::ofstream out(options.profile_json_path);
-      if (!out) throw std::runtime_error("cannot write the profile to " + options.profile_json_path);
+      if (!out)
+        throw std::runtime_error("cannot write the profile to " + options.profile_json_path);
       out << json.dump(2) << '\n';
       std::cout << "profile written to " << options.profile_json_path << '\n';
     }
@@ -179,8 +185,8 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
 
 void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) {
   auto options = std::make_shared<RunOptions>();
-  CLI::App* command =
-      app.add_subcommand("run", "Run headless trials, the robot alone or with the simulated person");
+  CLI::App* command = app.add_subcommand(
+      "run", "Run headless trials, the robot alone or with the simulated person");
   command->add_option("--scenario", options->scenario, "case_a, case_b, mini, or a scenario path")
       ->capture_default_str();
   command->add_option("--trials", options->trials, "Number of trials (seeds S, S+1, ...)")

@@ -16,8 +16,7 @@ namespace evb::mission {
 DetectionDriver::DetectionDriver(RobotIo& io, perception::Tracker& tracker,
                                  const planning::Kinematics& kinematics,
                                  const NavigationDriver& nav, PartSearch& search,
-                                 PartLedger& ledger, int max_operator_answers,
-                                 OperatorMode mode)
+                                 PartLedger& ledger, int max_operator_answers, OperatorMode mode)
     : io_(io),
       tracker_(tracker),
       kinematics_(kinematics),
@@ -92,8 +91,8 @@ void DetectionDriver::search(sim::PartClass part_class) {
       }
       ++self_initialisations_;
       missionLog()->debug("t={:.1f}s: self-initialised a {} ({} hypotheses, {} tracked, {:.1f} ms)",
-                          io_.time(), sim::toString(part_class), result.hypotheses,
-                          result.tracked, result.elapsed_ms);
+                          io_.time(), sim::toString(part_class), result.hypotheses, result.tracked,
+                          result.elapsed_ms);
       detected(part_class, result.X_WO, io_.time());
       return;
     }
@@ -106,8 +105,8 @@ void DetectionDriver::search(sim::PartClass part_class) {
     const bool person_may_help = result.tracked > 0 || !search_.trustsTrayMap(part_class);
     if (mode_ == OperatorMode::kNone || !person_may_help) {
       search_.exhaust(view_point, part_class);
-      progress_ = skills::Progress::failed("not_detected: " + result.reason + " (near " +
-                                           view_point + ")");
+      progress_ =
+          skills::Progress::failed("not_detected: " + result.reason + " (near " + view_point + ")");
       return;
     }
     ++operator_fallbacks_;

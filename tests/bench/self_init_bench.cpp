@@ -53,18 +53,18 @@ SelfInitView randomView(TrayScene& scene, const perception::ObjectModel& model,
     out.parts.push_back({model.part_class, flatPose(at.x(), at.y(), TrayScene::kFloorZ, yaw)});
     if (with_neighbour) {
       // Another class beside the long side, 1-4 cm of floor between their boxes.
-      const auto other_class =
-          sim::kAllPartClasses[(static_cast<std::size_t>(model.part_class) + 1 +
-                                static_cast<std::size_t>(unit(rng) * 3)) %
-                               4];
+      const auto other_class = sim::kAllPartClasses[(static_cast<std::size_t>(model.part_class) +
+                                                     1 + static_cast<std::size_t>(unit(rng) * 3)) %
+                                                    4];
       const perception::ObjectModel& other = *models[static_cast<std::size_t>(other_class)];
       const double other_yaw = yaw + (unit(rng) < 0.5 ? 0.0 : 0.5 * M_PI);
       const Eigen::Vector2d other_extent = (other.bbox_max_O - other.bbox_min_O).head<2>();
-      const double other_half_across = 0.5 * (other_yaw == yaw ? other_extent.y() : other_extent.x());
+      const double other_half_across =
+          0.5 * (other_yaw == yaw ? other_extent.y() : other_extent.x());
       const double gap = 0.01 + 0.03 * unit(rng);
       const double side = unit(rng) < 0.5 ? -1.0 : 1.0;
-      const double offset = side * (0.5 * (model.bbox_max_O.y() - model.bbox_min_O.y()) + gap +
-                                    other_half_across);
+      const double offset =
+          side * (0.5 * (model.bbox_max_O.y() - model.bbox_min_O.y()) + gap + other_half_across);
       const Eigen::Vector2d across(-std::sin(yaw), std::cos(yaw));
       const Eigen::Vector2d p = at + offset * across;
       out.parts.push_back({other_class, flatPose(p.x(), p.y(), TrayScene::kFloorZ, other_yaw)});
@@ -84,7 +84,8 @@ SelfInitView randomView(TrayScene& scene, const perception::ObjectModel& model,
     Eigen::Vector3d look = centre;
     if (near_edge) {
       const double away = 2.0 * M_PI * unit(rng);
-      look += (0.25 + 0.2 * unit(rng)) * height * Eigen::Vector3d(std::cos(away), std::sin(away), 0);
+      look +=
+          (0.25 + 0.2 * unit(rng)) * height * Eigen::Vector3d(std::cos(away), std::sin(away), 0);
     }
     const Eigen::Isometry3d X_WC = perception::test::lookAt(eye, look);
     const Eigen::Isometry3d X_CO = X_WC.inverse() * out.parts[0].X_WO;
@@ -128,9 +129,13 @@ void runSelfInitBench(const Options& options, std::vector<Figure>& figures) {
       const SelfInitView v = randomView(scene, model, models, rng, with_neighbour, near_edge);
       perception::TrayMap map(floor);
       map.integrate(v.view.frame.depth_m, v.view.frame.intrinsics, v.view.X_WC);
-      const perception::SelfInitResult r = self_init.initialise(v.view.frame, v.view.X_WC, map, cls);
+      const perception::SelfInitResult r =
+          self_init.initialise(v.view.frame, v.view.X_WC, map, cls);
       ms.push_back(r.elapsed_ms);
-      if (v.whole_in_view) ++whole; else ++edge_views;
+      if (v.whole_in_view)
+        ++whole;
+      else
+        ++edge_views;
       if (!r.accepted) continue;
       ++accepted;
       if (!v.whole_in_view) ++edge_accepted;

@@ -107,8 +107,8 @@ TEST_F(SelfInitializerTest, APartBesideADistractorOfAnotherClassIsTheOneFound) {
       {sim::PartClass::kCoverPlateB, flatPose(0.0, 0.0, TrayScene::kFloorZ, 10 * kDeg)},
       {sim::PartClass::kBatteryModule, flatPose(0.0, 0.31, TrayScene::kFloorZ, 0.0)},
       {sim::PartClass::kLBracket, flatPose(0.26, 0.0, TrayScene::kFloorZ, 80 * kDeg)}};
-  for (const auto cls : {sim::PartClass::kCoverPlateB, sim::PartClass::kBatteryModule,
-                         sim::PartClass::kLBracket}) {
+  for (const auto cls :
+       {sim::PartClass::kCoverPlateB, sim::PartClass::kBatteryModule, sim::PartClass::kLBracket}) {
     SCOPED_TRACE(sim::toString(cls));
     const Outcome out = run(parts, cameraAbove(0.05, 0.1, 0.9), cls);
     ASSERT_TRUE(out.result.accepted) << out.result.reason;
@@ -196,8 +196,8 @@ TEST_F(SelfInitializerTest, BracketsInAGridOneCentimetreApartAreFoundOneByOne) {
     SCOPED_TRACE(found);
     Outcome out = run(parts, views[0], sim::PartClass::kLBracket);
     if (!out.result.accepted) out = run(parts, views[1], sim::PartClass::kLBracket);
-    ASSERT_TRUE(out.result.accepted) << out.result.reason << " (" << out.result.hypotheses
-                                     << " hypotheses)";
+    ASSERT_TRUE(out.result.accepted)
+        << out.result.reason << " (" << out.result.hypotheses << " hypotheses)";
     const auto e = errorToNearest(parts, sim::PartClass::kLBracket, out.result.X_WO);
     EXPECT_LT(e[0], 0.002);
     EXPECT_LT(e[1], rotationTolerance(sim::PartClass::kLBracket));
