@@ -12,10 +12,10 @@
 #include "server/mission/arm_executor.h"
 #include "server/mission/arm_planners.h"
 #include "server/mission/detection_driver.h"
-#include "server/mission/operator_mode.h"
 #include "server/mission/grasp_task.h"
 #include "server/mission/held_part.h"
 #include "server/mission/navigation_driver.h"
+#include "server/mission/operator_mode.h"
 #include "server/mission/part_search.h"
 #include "server/mission/place_task.h"
 #include "server/mission/seed_streams.h"
@@ -29,8 +29,8 @@ namespace evb::mission {
 class PartLedger;
 
 struct KmrRobotOptions {
-  std::string models_dir;               // the tracker's CAD models (assets/models)
-  int max_operator_answers = 5;         // answers per detection before DetectObject fails
+  std::string models_dir;        // the tracker's CAD models (assets/models)
+  int max_operator_answers = 5;  // answers per detection before DetectObject fails
   // Who initialises the tracker: the robot itself first (none, sim, assist) or a person only (web).
   OperatorMode operator_mode = OperatorMode::kSim;
   double arm_plan_time_limit_s = 60.0;  // a guard only (see ArmPlannersOptions)

@@ -114,9 +114,8 @@ std::string formatResultsTable(const MissionReport& report) {
   std::string out;
   char line[256];
   const auto add = [&out, &line](int n) { out.append(line, std::min<int>(n, sizeof line - 1)); };
-  add(std::snprintf(line, sizeof line, "scenario %s, %zu trial(s)%s%s\n",
-                    report.scenario.c_str(), report.trials.size(),
-                    report.operator_mode.empty() ? "" : ", operator ",
+  add(std::snprintf(line, sizeof line, "scenario %s, %zu trial(s)%s%s\n", report.scenario.c_str(),
+                    report.trials.size(), report.operator_mode.empty() ? "" : ", operator ",
                     report.operator_mode.c_str()));
   add(std::snprintf(line, sizeof line, "%-16s %8s %8s %9s %14s\n", "class", "placed", "total",
                     "success", "time (min)"));
@@ -146,9 +145,9 @@ std::string formatResultsTable(const MissionReport& report) {
   add(std::snprintf(line, sizeof line, "%-16s %8d %8d %8.1f%% %7.2f +- %4.2f\n", "total",
                     placed_all, total_all, total_all > 0 ? 100.0 * placed_all / total_all : 0.0,
                     sim.mean, sim.std));
-  add(std::snprintf(line, sizeof line, "\n%6s %10s %14s %9s %9s %9s %9s %9s %7s %9s\n",
-                    "seed", "sim (min)", "operator (min)", "wall (s)", "self-init", "fallback",
-                    "requests", "rejected", "faults", "let pass"));
+  add(std::snprintf(line, sizeof line, "\n%6s %10s %14s %9s %9s %9s %9s %9s %7s %9s\n", "seed",
+                    "sim (min)", "operator (min)", "wall (s)", "self-init", "fallback", "requests",
+                    "rejected", "faults", "let pass"));
   for (const TrialResult& trial : report.trials) {
     add(std::snprintf(line, sizeof line, "%6llu %10.2f %14.2f %9.1f %9d %9d %9d %9d %7d %9d\n",
                       static_cast<unsigned long long>(trial.seed), trial.sim_time_s / 60.0,

@@ -50,7 +50,7 @@ struct TrialResult {
 /// All trials of one `evbsort run` (or one server run).
 struct MissionReport {
   std::string scenario;
-  std::string operator_mode;  // none | sim | web | assist
+  std::string operator_mode;             // none | sim | web | assist
   std::vector<std::string> class_order;  // the collection order, for printing
   std::vector<TrialResult> trials;
 };

@@ -33,7 +33,7 @@ struct RunConfig {
   // Creating the run throws mission::Groot2PortError when a port is taken.
   std::optional<int> groot2_port;
   std::string groot2_host = "127.0.0.1";  // the address the Groot2 publisher binds
-  bool profile = false;  // time the trial's parts (sim/profile.h); changes nothing simulated
+  bool profile = false;   // time the trial's parts (sim/profile.h); changes nothing simulated
   std::string tree_file;  // a BT XML to run instead of the scenario's tree (a tree variant)
 };
 

@@ -3,7 +3,6 @@
 
 #include <gtest/gtest.h>
 
-
 #include "tests/planning/nav_sim.h"
 
 namespace evb::planning {
