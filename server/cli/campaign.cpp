@@ -368,7 +368,7 @@ CampaignMerge mergeCampaign(const CampaignManifest& manifest) {
   const std::string partial = target_path + ".partial";
   for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(partial + suffix);
   {
-    ResultsStore target(partial);
+    ResultsStore target(partial, StoreAccess::kScratch);
     for (int k = 0; k < static_cast<int>(manifest.chunks.size()); ++k) {
       const std::string path = chunkStorePath(manifest.dir, k);
       if (!fs::exists(path)) continue;

@@ -5,8 +5,6 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "server/cli/commands.h"
 #include "server/cli/svg_plots.h"
@@ -15,34 +13,6 @@
 
 namespace evb::server {
 namespace {
-
-using nlohmann::json;
-
-json spreadJson(const Spread& s) {
-  return {{"n", s.n},           {"mean", s.mean}, {"std", s.std},
-          {"median", s.median}, {"min", s.min},   {"max", s.max}};
-}
-
-json groupJson(const GroupStatistics& g) {
-  json classes = json::object();
-  for (const auto& [name, c] : g.classes) {
-    classes[name] = {{"placed", c.placed},
-                     {"total", c.total},
-                     {"success_rate", c.total > 0 ? static_cast<double>(c.placed) / c.total : 0.0},
-                     {"success_ci95", {c.success.low, c.success.high}},
-                     {"time_s", spreadJson(c.time_s)}};
-  }
-  return {{"group", g.key},
-          {"trials", g.trials},
-          {"placed", g.placed},
-          {"total", g.total},
-          {"success_rate", g.total > 0 ? static_cast<double>(g.placed) / g.total : 0.0},
-          {"success_ci95", {g.success.low, g.success.high}},
-          {"trial_time_s", spreadJson(g.trial_time_s)},
-          {"placed_part_time_s", spreadJson(g.part_time_s)},
-          {"operator_requests", spreadJson(g.operator_requests)},
-          {"classes", classes}};
-}
 
 void printGroup(const GroupStatistics& g) {
   std::printf("%s: %d trial(s)\n", groupLabel(g).c_str(), g.trials);
@@ -64,15 +34,6 @@ void printGroup(const GroupStatistics& g) {
       g.operator_requests.median);
 }
 
-std::vector<std::string> splitFields(const std::string& text) {
-  std::vector<std::string> fields;
-  std::stringstream in(text);
-  for (std::string field; std::getline(in, field, ',');) {
-    if (!field.empty()) fields.push_back(field);
-  }
-  return fields;
-}
-
 }  // namespace
 
 int printStoreReport(const std::string& db, const std::string& by, bool as_json,
@@ -80,15 +41,13 @@ int printStoreReport(const std::string& db, const std::string& by, bool as_json,
   const ResultsStore store(db, StoreAccess::kReadOnly);
   std::vector<GroupStatistics> groups;
   try {
-    groups = trialStatistics(store, splitFields(by));
+    groups = trialStatistics(store, splitGroupFields(by));
   } catch (const std::invalid_argument& e) {
     std::cerr << "evbsort report: --by: " << e.what() << '\n';
     return 1;
   }
   if (as_json) {
-    json out = json::array();
-    for (const GroupStatistics& g : groups) out.push_back(groupJson(g));
-    std::cout << out.dump(2) << '\n';
+    std::cout << groupStatisticsJson(groups).dump(2) << '\n';
   } else {
     for (const GroupStatistics& g : groups) printGroup(g);
     if (groups.empty()) std::printf("(no ended trials in %s)\n", db.c_str());

@@ -8,4 +8,5 @@ add_library(evb_store STATIC
 )
 evb_warnings(evb_store)
 target_include_directories(evb_store PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(evb_store PUBLIC SQLite::SQLite3 PRIVATE nlohmann_json::nlohmann_json)
+# nlohmann is public: trial_statistics.h gives the report's statistics as JSON.
+target_link_libraries(evb_store PUBLIC SQLite::SQLite3 nlohmann_json::nlohmann_json)

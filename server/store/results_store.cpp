@@ -99,6 +99,7 @@ struct ResultsStore::Impl {
   sqlite3* db = nullptr;
   mutable std::mutex mutex;
   int schema_version = kStoreSchemaVersion;
+  bool scratch = false;  // StoreAccess::kScratch: journal in memory
   // The columns read for a run and a part: a read-only store of an older version lacks some,
   // which then read as empty.
   std::string run_columns;
@@ -299,9 +300,14 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
   }
   try {
     if (access == StoreAccess::kScratch) {
+      impl_->scratch = true;
       // The journal in memory still rolls a failed statement back.
       impl_->exec("PRAGMA journal_mode=MEMORY");
       impl_->exec("PRAGMA synchronous=OFF");
+      // A merge fills the new file with millions of events: with 16 KiB pages instead of 4 KiB
+      // its B-trees have a quarter of the pages to split and write (the copy of 1,000 trials'
+      // events takes 0.87 s instead of 1.28 s). Only takes effect before the first table exists.
+      impl_->exec("PRAGMA page_size=16384");
     } else {
       // WAL lets readers (another `evbsort runs list`) proceed while a run writes; NORMAL sync
       // keeps every committed transaction across a killed process (only an OS crash may lose the
@@ -522,6 +528,103 @@ void ResultsStore::deleteRun(const std::string& run_id) {
   Impl::Statement s(impl_.get(), "DELETE FROM runs WHERE id = ?");
   s.bind(1, *id);
   s.run();
+}
+
+namespace {
+
+// The tables and indexes of a connection's main database, one line each, in name order.
+std::string tablesOf(sqlite3* db) {
+  std::string out;
+  sqlite3_stmt* s = nullptr;
+  if (sqlite3_prepare_v2(
+          db,
+          "SELECT type || ' ' || name || ' ' || coalesce(sql, '') FROM sqlite_master "
+          "WHERE name != 'sqlite_sequence' ORDER BY name",
+          -1, &s, nullptr) != SQLITE_OK) {
+    return "";
+  }
+  while (sqlite3_step(s) == SQLITE_ROW) {
+    const unsigned char* line = sqlite3_column_text(s, 0);
+    out += (line != nullptr ? reinterpret_cast<const char*>(line) : "");
+    out += '\n';
+  }
+  sqlite3_finalize(s);
+  return out;
+}
+
+}  // namespace
+
+bool ResultsStore::hasCurrentTables() const {
+  static const std::string current = [] {
+    const ResultsStore fresh(":memory:");
+    return tablesOf(fresh.impl_->db);
+  }();
+  std::lock_guard lock(impl_->mutex);
+  return impl_->schema_version == kStoreSchemaVersion && tablesOf(impl_->db) == current;
+}
+
+void ResultsStore::replaceWithCopyOf(const ResultsStore& source) {
+  std::scoped_lock lock(impl_->mutex, source.impl_->mutex);
+  sqlite3_backup* backup = sqlite3_backup_init(impl_->db, "main", source.impl_->db, "main");
+  if (backup == nullptr) impl_->fail("cannot copy " + source.path());
+  const int rc = sqlite3_backup_step(backup, -1);  // every page in one step: one snapshot
+  sqlite3_backup_finish(backup);
+  if (rc != SQLITE_DONE) impl_->fail("cannot copy " + source.path());
+  // The copied header carries the source's journal mode (WAL); this file keeps its own, so that
+  // it stays one file until it is renamed into place.
+  impl_->exec(impl_->scratch ? "PRAGMA journal_mode=MEMORY" : "PRAGMA journal_mode=WAL");
+  impl_->schema_version = source.impl_->schema_version;
+  impl_->chooseColumns();
+}
+
+void ResultsStore::restartRun(const std::string& run_id, const RunRecord& record) {
+  const auto id = parseId(run_id);
+  if (!id) return;
+  std::lock_guard lock(impl_->mutex);
+  Impl::Statement s(
+      impl_.get(),
+      "UPDATE runs SET scenario = ?, seeds = ?, operator = ?, realtime_factor = ?, "
+      "operator_faults = ?, source = ?, status = 'created', created_at = ?, tree = ?, "
+      "finished_at = '', sim_time_s = 0, wall_time_s = 0, parts_placed = 0, parts_total = 0, "
+      "failure = '', report = '' WHERE id = ?");
+  s.bind(1, record.scenario).bind(2, json(record.seeds).dump()).bind(3, record.operator_mode);
+  s.bind(4, record.realtime_factor).bind(5, record.operator_fault_probability);
+  s.bind(6, record.source).bind(7, nowIso()).bind(8, record.tree).bind(9, *id);
+  s.run();
+}
+
+void ResultsStore::keepOnly(const std::vector<int>& trials) {
+  std::lock_guard lock(impl_->mutex);
+  Impl::Transaction transaction(impl_.get());
+  const auto kept = static_cast<std::int64_t>(trials.size());
+  {
+    Impl::Statement s(impl_.get(), "DELETE FROM runs WHERE id > ? OR id < 1");
+    s.bind(1, kept);
+    s.run();
+  }
+  for (const char* table : {"trials", "parts", "events"}) {
+    // The runs deleted above took theirs along (ON DELETE CASCADE); rows of no run at all go too.
+    {
+      Impl::Statement s(
+          impl_.get(),
+          (std::string("DELETE FROM ") + table + " WHERE run_id > ? OR run_id < 1").c_str());
+      s.bind(1, kept);
+      s.run();
+    }
+    Impl::Statement s(impl_.get(), (std::string("DELETE FROM ") + table +
+                                    " WHERE run_id = ? AND (trial < 1 OR trial > ?)")
+                                       .c_str());
+    for (std::int64_t run = 1; run <= kept; ++run) {
+      s.bind(1, run).bind(2, std::int64_t{trials[static_cast<std::size_t>(run - 1)]});
+      s.run();
+    }
+  }
+  {
+    Impl::Statement s(impl_.get(), "UPDATE sqlite_sequence SET seq = ? WHERE name = 'runs'");
+    s.bind(1, kept);
+    s.run();
+  }
+  transaction.commit();
 }
 
 std::vector<StoredRun> ResultsStore::listRuns(int limit) const {

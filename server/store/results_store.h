@@ -130,6 +130,22 @@ class ResultsStore {
   /// Removes a run and everything recorded for it (a run whose creation failed).
   void deleteRun(const std::string& run_id);
 
+  /// True when the file's tables are exactly the ones this build writes (schema version and the
+  /// SQL of every table and index), so that its pages can be taken over as they are.
+  bool hasCurrentTables() const;
+  /// Replaces everything in this store by a page-for-page copy of `source` (SQLite's online
+  /// backup: one consistent snapshot, also of a store another process is writing). A merge into
+  /// a new store uses it to take a whole source over at file-copy speed instead of row by row,
+  /// then trims it (keepOnly). Throws StoreError.
+  void replaceWithCopyOf(const ResultsStore& source);
+  /// Rewrites run `run_id`'s row as beginRun writes a new one for `record` (created now, status
+  /// created, no progress, failure or report), keeping its trials, parts and events.
+  void restartRun(const std::string& run_id, const RunRecord& record);
+  /// Keeps runs 1..trials.size(), run i with its trials 1..trials[i - 1] and their parts and
+  /// events, and deletes every other run, trial, part and event; the next run's id follows the
+  /// last one kept, as if only these had been written. One transaction.
+  void keepOnly(const std::vector<int>& trials);
+
   /// Newest first, at most `limit`.
   std::vector<StoredRun> listRuns(int limit = 200) const;
   std::optional<StoredRun> run(const std::string& run_id) const;

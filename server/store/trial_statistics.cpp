@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 namespace evb::server {
@@ -23,6 +24,32 @@ std::string fieldOf(const StoredRun& run, const std::string& field) {
     return text;
   }
   return run.id;  // "run"
+}
+
+json spreadJson(const Spread& s) {
+  return {{"n", s.n},           {"mean", s.mean}, {"std", s.std},
+          {"median", s.median}, {"min", s.min},   {"max", s.max}};
+}
+
+json groupJson(const GroupStatistics& g) {
+  json classes = json::object();
+  for (const auto& [name, c] : g.classes) {
+    classes[name] = {{"placed", c.placed},
+                     {"total", c.total},
+                     {"success_rate", c.total > 0 ? static_cast<double>(c.placed) / c.total : 0.0},
+                     {"success_ci95", {c.success.low, c.success.high}},
+                     {"time_s", spreadJson(c.time_s)}};
+  }
+  return {{"group", g.key},
+          {"trials", g.trials},
+          {"placed", g.placed},
+          {"total", g.total},
+          {"success_rate", g.total > 0 ? static_cast<double>(g.placed) / g.total : 0.0},
+          {"success_ci95", {g.success.low, g.success.high}},
+          {"trial_time_s", spreadJson(g.trial_time_s)},
+          {"placed_part_time_s", spreadJson(g.part_time_s)},
+          {"operator_requests", spreadJson(g.operator_requests)},
+          {"classes", classes}};
 }
 
 }  // namespace
@@ -60,6 +87,21 @@ const std::vector<std::string>& groupFields() {
   static const std::vector<std::string> fields = {"scenario", "operator", "tree",
                                                   "faults",   "source",   "run"};
   return fields;
+}
+
+std::vector<std::string> splitGroupFields(const std::string& text) {
+  std::vector<std::string> fields;
+  std::stringstream in(text);
+  for (std::string field; std::getline(in, field, ',');) {
+    if (!field.empty()) fields.push_back(field);
+  }
+  return fields;
+}
+
+json groupStatisticsJson(const std::vector<GroupStatistics>& groups) {
+  json out = json::array();
+  for (const GroupStatistics& g : groups) out.push_back(groupJson(g));
+  return out;
 }
 
 std::vector<GroupStatistics> trialStatistics(const ResultsStore& store,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -55,10 +56,19 @@ struct GroupStatistics {
 
 /// The fields trials can be grouped by.
 const std::vector<std::string>& groupFields();
+/// "scenario,operator" -> {"scenario", "operator"} (empty items dropped; "" gives one group).
+std::vector<std::string> splitGroupFields(const std::string& text);
 
 /// Every ended trial of the store, grouped by `by` (fields of groupFields(); none: one group).
 /// Throws std::invalid_argument naming an unknown field.
 std::vector<GroupStatistics> trialStatistics(const ResultsStore& store,
                                              const std::vector<std::string>& by);
+
+/// The groups as JSON, one object each: `group` (field -> value), `trials`, `placed`, `total`,
+/// `success_rate`, `success_ci95` [low, high], `trial_time_s`, `placed_part_time_s` and
+/// `operator_requests` ({n, mean, std, median, min, max}) and `classes` (name -> placed, total,
+/// success_rate, success_ci95, time_s). What `evbsort report --json` prints and
+/// `GET /api/report` answers (docs/report.md, docs/api.md).
+nlohmann::json groupStatisticsJson(const std::vector<GroupStatistics>& groups);
 
 }  // namespace evb::server

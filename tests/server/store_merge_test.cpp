@@ -209,6 +209,107 @@ TEST(StoreMerge, CopiesEachTrialsPartsAndEventsAndKeepsTreeVariantsApart) {
   for (const std::string& path : {source_path, target_path}) std::filesystem::remove(path);
 }
 
+// Every row of a store file as text, the times the merge writes (created, finished) aside.
+std::string contentOf(const std::string& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  std::string out;
+  for (const char* sql :
+       {"SELECT id, scenario, seeds, operator, realtime_factor, operator_faults, source, status, "
+        "sim_time_s, wall_time_s, parts_placed, parts_total, failure, report, tree FROM runs "
+        "ORDER BY id",
+        "SELECT * FROM sqlite_sequence", "PRAGMA user_version",
+        "SELECT * FROM trials ORDER BY run_id, trial",
+        "SELECT * FROM parts ORDER BY run_id, trial, rowid",
+        "SELECT * FROM events ORDER BY run_id, seq"}) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db, sql, -1, &s, nullptr), SQLITE_OK) << sql;
+    while (sqlite3_step(s) == SQLITE_ROW) {
+      for (int c = 0; c < sqlite3_column_count(s); ++c) {
+        const unsigned char* text = sqlite3_column_text(s, c);
+        out += text != nullptr ? reinterpret_cast<const char*>(text) : "NULL";
+        out += '|';
+      }
+      out += '\n';
+    }
+    sqlite3_finalize(s);
+  }
+  sqlite3_close(db);
+  return out;
+}
+
+TEST(StoreMerge, ANewTargetTakenOverFromItsSourceHoldsWhatARowByRowMergeWrites) {
+  const std::string source_path = tempStore("merge_whole_source");
+  const std::string fast_path = tempStore("merge_whole_fast");
+  const std::string rows_path = tempStore("merge_whole_rows");
+  {
+    ResultsStore source(source_path);
+    addRun(source, "mini", {1, 2}, 2);
+    // Trial 3 was cut short: a part and events, no trial row. Trial 4 has events only.
+    source.recordPart("1", {3, "l_bracket_1", "l_bracket", "placed", 1, 30.0});
+    std::vector<StoredEvent> events;
+    for (int trial = 1; trial <= 4; ++trial) {
+      for (int i = 0; i < trial + 1; ++i) {
+        events.push_back({static_cast<std::uint64_t>(events.size() + 1), trial, 0.5 * i, "status",
+                          "{\"trial\":" + std::to_string(trial) + "}"});
+      }
+    }
+    source.appendEvents("1", events);
+    // Run 2: seed 5 is new, seed 1 the same trial as run 1's first (agreeing), left out.
+    addRun(source, "mini", {5, 1}, 2);
+    source.appendEvents("2", {{1, 1, 0.0, "status", "{}"}, {2, 2, 0.0, "status", "{}"}});
+    // Run 3 is still going: its one ended trial is merged.
+    RunRecord live;
+    live.scenario = "case_a";
+    live.seeds = {7, 8};
+    live.operator_mode = "sim";
+    live.source = "run";
+    const std::string id = source.beginRun(live);
+    source.recordTrial(id, 1, trialJson(7, 1, 80.0, 4.0));
+    source.updateProgress(id, "running", 12.0, 3.0, 1, 2);
+  }
+  // A target that exists (empty) is merged into row by row; a new one takes the source's file.
+  { ResultsStore empty(rows_path); }
+  std::vector<MergeOutcome> outcomes;
+  const auto collect = [&](const std::string&, const MergeOutcome& o) { outcomes.push_back(o); };
+  mergeStoreFiles(rows_path, {source_path}, collect);
+  mergeStoreFiles(fast_path, {source_path}, collect);
+  ASSERT_EQ(outcomes.size(), 2u);
+  for (const MergeOutcome& o : outcomes) {
+    EXPECT_EQ(o.runs_added, 3);
+    EXPECT_EQ(o.trials_added, 4);
+    EXPECT_EQ(o.duplicates_skipped, 1);
+    EXPECT_EQ(o.unfinished_skipped, 1);
+  }
+  const std::string rows = contentOf(rows_path);
+  EXPECT_EQ(contentOf(fast_path), rows);
+  // The new target was taken over page by page: it has the source's page size (4 KiB, SQLite's
+  // default), not the 16 KiB of a store a merge fills row by row.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2(fast_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* page_size = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA page_size", -1, &page_size, nullptr);
+  ASSERT_EQ(sqlite3_step(page_size), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(page_size, 0), 4096);
+  sqlite3_finalize(page_size);
+  sqlite3_close(db);
+  // What both hold: the ended trials' parts and events only.
+  ResultsStore merged(fast_path, StoreAccess::kReadOnly);
+  EXPECT_EQ(merged.eventCount("1"), 2 + 3);
+  EXPECT_EQ(merged.eventCount("2"), 1);
+  EXPECT_EQ(merged.parts("1").size(), 4u);
+  EXPECT_EQ(merged.run("3")->status, "running");
+  EXPECT_EQ(merged.run("2")->record.seeds, (std::vector<std::uint64_t>{5}));
+  // A new run added to the merged store gets the next id.
+  {
+    ResultsStore writable(fast_path);
+    EXPECT_EQ(writable.beginRun(RunRecord{}), "4");
+  }
+  for (const std::string& path : {source_path, fast_path, rows_path}) {
+    std::filesystem::remove(path);
+  }
+}
+
 TEST(StoreMerge, ReadsAnOlderSchemaAndNamesANewerOne) {
   const std::string old_path = tempStore("merge_old_schema");
   const std::string new_path = tempStore("merge_new_schema");
