@@ -10,6 +10,7 @@
 #include <iomanip>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "bt/factory.h"
@@ -82,11 +83,19 @@ GrootLog recordedGrootLog(const ResultsStore& store, const std::string& run_id,
   if (!run) throw ExportError("no run '" + run_id + "' in " + store.path());
 
   std::map<int, std::vector<StoredEvent>> status_events;  // by trial
+  // A tree reload that took over ends what the rebuilt tree describes: the log covers the tree
+  // the trial started with.
+  std::set<int> reloaded;
   for (std::uint64_t after = 0;;) {
     const std::vector<StoredEvent> page = store.events(run_id, after, 1000);
     if (page.empty()) break;
     for (const StoredEvent& event : page) {
-      if (event.type == "status") status_events[event.trial].push_back(event);
+      if (event.type == "tree" && event.json.find("\"active\"") != std::string::npos) {
+        reloaded.insert(event.trial);
+      }
+      if (event.type == "status" && !reloaded.contains(event.trial)) {
+        status_events[event.trial].push_back(event);
+      }
     }
     after = page.back().sequence;
   }

@@ -36,6 +36,7 @@ struct RunOptions {
   int jobs = 1;
   std::optional<int> groot2_port;
   std::string tree_file;          // a tree variant instead of the scenario's tree
+  bool watch_tree = false;        // reload the tree when its file changes
   bool profile = false;           // print where each trial's wall time went
   std::string profile_json_path;  // and write it as JSON here (implies profile)
 };
@@ -135,6 +136,7 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
     // trial's Run, and its sockets, are gone.
     config.groot2_port = options.groot2_port;
     config.profile = profile;
+    config.watch_tree = options.watch_tree;
     run.trials.push_back(config);
   }
   std::vector<PoolRun> runs = {std::move(run)};
@@ -206,6 +208,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   command->add_flag("--quiet", options->quiet, "No progress line");
   command->add_option("--tree", options->tree_file,
                       "Run this BT XML instead of the scenario's tree (a tree variant)");
+  command->add_flag("--watch-tree", options->watch_tree,
+                    "Reload the tree (--tree, or the scenario's) when its file changes: it takes "
+                    "over at the next part placed or given up; a broken edit is reported and "
+                    "ignored");
   command
       ->add_option("--jobs", options->jobs,
                    "Trials run at once, each on its own thread (the report is the same)")

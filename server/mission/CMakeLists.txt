@@ -20,6 +20,7 @@ add_library(evb_mission STATIC
   mission_report.cpp
   groot_tree.cpp
   groot2_publisher.cpp
+  tree_debugger.cpp
   run.cpp
 )
 evb_warnings(evb_mission)

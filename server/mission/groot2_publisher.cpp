@@ -9,7 +9,9 @@
 #include <cstdint>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <random>
+#include <set>
 #include <thread>
 #include <vector>
 #include <zmq.hpp>
@@ -73,14 +75,7 @@ struct Groot2Publisher::Impl {
       throw std::invalid_argument("Groot2 port " + std::to_string(port) +
                                   " is outside 1..65534 (it uses the port and the next one)");
     }
-    // Three bytes a node, in uid order: uid (2, little-endian) and its wire status (1).
-    status_buffer.resize(3 * tree.nodes().size());
-    for (const auto& node : tree.nodes()) {
-      const std::size_t at = 3 * (node->uid() - 1u);
-      status_buffer[at] = static_cast<char>(node->uid() & 0xff);
-      status_buffer[at + 1] = static_cast<char>(node->uid() >> 8);
-      status_buffer[at + 2] = static_cast<char>(node->status());
-    }
+    status_buffer = statusBuffer(tree);
     for (zmq::socket_t* socket : {&requests, &notifications}) {
       socket->set(zmq::sockopt::linger, 0);
       socket->set(zmq::sockopt::rcvtimeo, kReceiveTimeoutMs);
@@ -89,6 +84,18 @@ struct Groot2Publisher::Impl {
     bind(requests, host, port);
     bind(notifications, host, port + 1);
     thread = std::thread([this] { serve(); });
+  }
+
+  // Three bytes a node, in uid order: uid (2, little-endian) and its wire status (1).
+  static std::string statusBuffer(const bt::Tree& tree) {
+    std::string buffer(3 * tree.nodes().size(), '\0');
+    for (const auto& node : tree.nodes()) {
+      const std::size_t at = 3 * (node->uid() - 1u);
+      buffer[at] = static_cast<char>(node->uid() & 0xff);
+      buffer[at + 1] = static_cast<char>(node->uid() >> 8);
+      buffer[at + 2] = static_cast<char>(node->status());
+    }
+    return buffer;
   }
 
   ~Impl() {
@@ -131,7 +138,15 @@ struct Groot2Publisher::Impl {
     }
     const auto* header = request[0].data<char>();
     const char type = header[1];
+    // Hooks go to the run, which may take a tick to answer: not under the status lock, which
+    // the ticking thread takes on every status change.
+    if (type == kHookInsert || type == kHookRemove || type == kBreakpointUnlock ||
+        type == kHooksDump || type == kRemoveAllHooks || type == kDisableAllHooks) {
+      return answerHook(type, request);
+    }
     // The reply's header: the request's type and id, our protocol and the tree's id.
+    // One lock for the whole answer: a reload swaps the tree, its id and its statuses together.
+    std::lock_guard lock(status_mutex);
     std::string reply_header(kRequestHeaderSize + kTreeIdSize, '\0');
     reply_header[0] = static_cast<char>(kProtocolId);
     std::copy(header + 1, header + kRequestHeaderSize, reply_header.begin() + 1);
@@ -143,11 +158,9 @@ struct Groot2Publisher::Impl {
       case kFullTree:
         reply.emplace_back(tree_xml.data(), tree_xml.size());
         return reply;
-      case kStatus: {
-        std::lock_guard lock(status_mutex);
+      case kStatus:
         reply.emplace_back(status_buffer.data(), status_buffer.size());
         return reply;
-      }
       case kBlackboard: {
         if (request.size() != 2) return error("a blackboard request has 2 parts");
         // Our blackboards belong to the ticking thread and hold values without a JSON form, so
@@ -157,22 +170,101 @@ struct Groot2Publisher::Impl {
         reply.emplace_back(empty.data(), empty.size());
         return reply;
       }
-      case kHooksDump:
-        reply.emplace_back(std::string_view("[]"));
-        return reply;
-      case kRemoveAllHooks:
-      case kDisableAllHooks:
-        return reply;  // there are none: done
-      case kHookInsert:
-      case kHookRemove:
-      case kBreakpointUnlock:
-        return error("breakpoints and hooks are not supported by this publisher");
       case kToggleRecording:
       case kGetTransitions:
         return error("recording is not supported by this publisher");
       default:
         return error(std::string("request not recognized: '") + type + "'");
     }
+  }
+
+  std::vector<zmq::message_t> replyHeader(const std::vector<zmq::message_t>& request) {
+    const auto* header = request[0].data<char>();
+    std::string reply_header(kRequestHeaderSize + kTreeIdSize, '\0');
+    reply_header[0] = static_cast<char>(kProtocolId);
+    std::copy(header + 1, header + kRequestHeaderSize, reply_header.begin() + 1);
+    {
+      std::lock_guard lock(status_mutex);
+      std::copy(tree_id.begin(), tree_id.end(), reply_header.begin() + kRequestHeaderSize);
+    }
+    std::vector<zmq::message_t> reply;
+    reply.emplace_back(reply_header.data(), reply_header.size());
+    return reply;
+  }
+
+  // Groot2's hooks as the run's breakpoints: a BREAKPOINT hook (mode 0) before a node's tick
+  // (position 0) pauses the run when the node starts; the run cannot stand in for a node
+  // (REPLACE, or an unlock's SUCCESS/FAILURE), so those are refused or tick the node normally.
+  std::vector<zmq::message_t> answerHook(char type, const std::vector<zmq::message_t>& request) {
+    Groot2Breakpoints run;
+    {
+      std::lock_guard lock(status_mutex);
+      run = breakpoints;
+    }
+    if (!run.add) return error("breakpoints and hooks are not supported by this publisher");
+    std::vector<zmq::message_t> reply = replyHeader(request);
+    if (type == kHooksDump) {
+      nlohmann::json hooks = nlohmann::json::array();
+      for (const std::uint16_t uid : run.list()) {
+        hooks.push_back({{"uid", uid},
+                         {"position", 0},
+                         {"mode", 0},
+                         {"once", once.contains(uid)},
+                         {"enabled", true},
+                         {"desired_status", "SKIPPED"}});
+      }
+      const std::string text = hooks.dump();
+      reply.emplace_back(text.data(), text.size());
+      return reply;
+    }
+    if (type == kRemoveAllHooks || type == kDisableAllHooks) {
+      once.clear();
+      run.clear();
+      return reply;
+    }
+    if (request.size() != 2) return error("must be 2 parts message");
+    const nlohmann::json body = nlohmann::json::parse(request[1].to_string(), nullptr, false);
+    if (body.is_discarded()) return error("the hook is not JSON");
+    const auto uidOf = [](const nlohmann::json& hook) -> std::optional<std::uint16_t> {
+      if (!hook.is_object() || !hook.contains("uid") || !hook["uid"].is_number_unsigned() ||
+          hook["uid"].get<std::uint64_t>() > 0xffff) {
+        return std::nullopt;
+      }
+      return hook["uid"].get<std::uint16_t>();
+    };
+    if (type == kHookInsert) {
+      for (const nlohmann::json& hook : body.is_array() ? body : nlohmann::json::array({body})) {
+        const std::optional<std::uint16_t> uid = uidOf(hook);
+        if (!uid) return error("a hook needs an unsigned 16-bit 'uid'");
+        if (hook.value("mode", 0) != 0 || hook.value("position", 0) != 0) {
+          return error(
+              "only breakpoint hooks before a node's tick (mode 0, position 0) are "
+              "supported: they pause the run as its breakpoints do");
+        }
+        if (!hook.value("enabled", true)) {
+          run.remove(*uid);  // a disabled hook does nothing
+          continue;
+        }
+        if (!run.add(*uid)) return error("Node ID not found");
+        if (hook.value("once", false)) once.insert(*uid);
+      }
+      return reply;
+    }
+    const std::optional<std::uint16_t> uid = uidOf(body);
+    if (!uid) return error("a hook request needs an unsigned 16-bit 'uid'");
+    if (type == kHookRemove) {
+      once.erase(*uid);
+      if (!run.remove(*uid)) return error("Node ID not found");
+      run.resume(*uid);
+      return reply;
+    }
+    // Unlock: the node ticks as usual (the run cannot impose its result).
+    if (body.value("remove_when_done", false) || once.contains(*uid)) {
+      once.erase(*uid);
+      run.remove(*uid);
+    }
+    run.resume(*uid);
+    return reply;
   }
 
   static std::vector<zmq::message_t> error(const std::string& message) {
@@ -182,10 +274,14 @@ struct Groot2Publisher::Impl {
     return reply;
   }
 
-  const std::string tree_xml;
-  const std::array<char, kTreeIdSize> tree_id;
-  std::mutex status_mutex;
-  std::string status_buffer;  // guarded by status_mutex
+  std::mutex status_mutex;  // guards the three below
+  std::string tree_xml;
+  std::array<char, kTreeIdSize> tree_id;  // a new one for a new tree: Groot2 asks for it again
+  std::string status_buffer;
+  Groot2Breakpoints breakpoints;  // guarded by status_mutex
+  std::set<std::uint16_t> once;   // the serving thread's: hooks removed after their first stop
+  std::mutex notify_mutex;        // the PUB socket is used by the ticking thread only, but
+                                  // zmq sockets must never be shared unguarded
 
   zmq::context_t context;
   zmq::socket_t requests;       // REP: Groot2's requests
@@ -199,6 +295,40 @@ Groot2Publisher::Groot2Publisher(const bt::Tree& tree, const bt::Factory& factor
     : impl_(std::make_unique<Impl>(tree, factory, host, port)) {}
 
 Groot2Publisher::~Groot2Publisher() = default;
+
+void Groot2Publisher::setTree(const bt::Tree& tree, const bt::Factory& factory) {
+  std::string xml = grootTreeXml(tree, factory);
+  std::string statuses = Impl::statusBuffer(tree);
+  std::lock_guard lock(impl_->status_mutex);
+  impl_->tree_xml = std::move(xml);
+  impl_->tree_id = randomUuid();
+  impl_->status_buffer = std::move(statuses);
+}
+
+void Groot2Publisher::setBreakpoints(Groot2Breakpoints breakpoints) {
+  std::lock_guard lock(impl_->status_mutex);
+  impl_->breakpoints = std::move(breakpoints);
+}
+
+void Groot2Publisher::breakpointReached(std::uint16_t uid) {
+  // Two parts: a request-style header (protocol, 'N', a random id) and the node's uid in decimal.
+  static thread_local std::mt19937 random{std::random_device{}()};
+  std::string header(kRequestHeaderSize, '\0');
+  header[0] = static_cast<char>(kProtocolId);
+  header[1] = 'N';
+  const std::uint32_t id = random();
+  for (int i = 0; i < 4; ++i) header[2 + i] = static_cast<char>((id >> (8 * i)) & 0xff);
+  const std::string node = std::to_string(uid);
+  std::vector<zmq::message_t> message;
+  message.emplace_back(header.data(), header.size());
+  message.emplace_back(node.data(), node.size());
+  std::lock_guard lock(impl_->notify_mutex);
+  try {
+    zmq::send_multipart(impl_->notifications, message, zmq::send_flags::dontwait);
+  } catch (const zmq::error_t&) {
+    // Nobody subscribed, or the context is ending: the run does not wait for Groot2.
+  }
+}
 
 void Groot2Publisher::onStatusChange(const bt::StatusChange& change) {
   const std::size_t at = 3 * (change.uid - 1u) + 2;

@@ -80,6 +80,8 @@ void KmrRobot::startGrasp(const skills::Detection& target) {
 
 void KmrRobot::startPlace(const std::string& bin_id) {
   attribution_.arm_noted = false;
+  const sim::BinSpec* bin = scenario_.bin(bin_id);
+  placing_class_ = bin != nullptr ? std::optional(bin->part_class) : std::nullopt;
   place_.start(bin_id);
 }
 
@@ -87,6 +89,8 @@ skills::Progress KmrRobot::armProgress() {
   const skills::Progress progress = arm_.progress();
   if (progress.state == skills::Progress::State::kSucceeded && arm_.activity() == "place") {
     attribution_.part_id.clear();  // placed: later failures are not this part's
+    if (placing_class_) ++parts_done_[*placing_class_];
+    placing_class_.reset();
   }
   return noted(progress, attribution_.arm_noted, "");
 }
@@ -158,6 +162,7 @@ void KmrRobot::giveUpPart(const std::string& part_id, sim::PartClass part_class,
                           const std::string& reason) {
   missionLog()->warn("t={:.1f}s: giving up {} ({}): {}", io_.time(),
                      part_id.empty() ? "a part" : part_id, sim::toString(part_class), reason);
+  ++parts_done_[part_class];
   if (part_id.empty()) return;
   PartLog& log = ledger_.log(part_id);
   log.given_up = true;
@@ -167,6 +172,11 @@ void KmrRobot::giveUpPart(const std::string& part_id, sim::PartClass part_class,
 
 void KmrRobot::relocalise(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {
   navigation_.relocalise(pose, sigma_xy_m, sigma_yaw_rad);
+}
+
+int KmrRobot::partsDone(sim::PartClass part_class) const {
+  const auto done = parts_done_.find(part_class);
+  return done == parts_done_.end() ? 0 : done->second;
 }
 
 std::string KmrRobot::currentActivity() const {

@@ -3,6 +3,7 @@
 // its depth camera and tracks parts with the ViSP tracker, initialised at the operator desk.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -96,6 +97,9 @@ class KmrRobot final : public skills::Robot {
   const perception::Tracker& tracker() const { return *tracker_; }
   /// "navigating", the arm's activity, "waiting for the operator" or "idle".
   std::string currentActivity() const;
+  /// Parts of a class the robot is done with, by its own account: released over their bin or
+  /// given up (a tree that replaces the running one collects the rest).
+  int partsDone(sim::PartClass part_class) const;
 
  private:
   // The report's account of why a part failed: each failed action is noted once against the
@@ -120,6 +124,8 @@ class KmrRobot final : public skills::Robot {
   PlaceTask place_;
   DetectionDriver detection_;
   Attribution attribution_;
+  std::optional<sim::PartClass> placing_class_;  // the class of the bin of the place running
+  std::map<sim::PartClass, int> parts_done_;
 };
 
 }  // namespace evb::mission

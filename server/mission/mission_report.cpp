@@ -87,6 +87,16 @@ std::string toJson(const MissionReport& report, int indent) {
                             {"failure_attempt", part.failure_attempt},
                             {"time_s", part.time_s},
                             {"final_position_m", part.final_position_m}});
+      // Which tree released it: only when a reload gave the trial more than one.
+      if (!trial.tree_versions.empty()) t["parts"].back()["tree_version"] = part.tree_version;
+    }
+    if (!trial.tree_versions.empty()) {
+      t["tree_versions"] = nlohmann::ordered_json::array();
+      for (const TreeVersion& version : trial.tree_versions) {
+        t["tree_versions"].push_back({{"version", version.version},
+                                      {"from_sim_time_s", version.from_sim_time_s},
+                                      {"source", version.source}});
+      }
     }
     sim_times.push_back(trial.sim_time_s);
     root["trials"].push_back(std::move(t));

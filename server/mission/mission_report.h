@@ -20,6 +20,15 @@ struct PartResult {
   std::array<double, 3> final_position_m{};  // where the part lies at the end (truth), W frame
   std::string failure_reason{};  // why its last attempt failed ("" when placed or nothing known)
   int failure_attempt = 0;       // the grasp attempts made by then (0: before any grasp)
+  int tree_version = 0;          // the tree version that released it (0: not released)
+};
+
+/// Which tree the run ticked from when: version 1 is the one it started with, each reload that
+/// took effect the next.
+struct TreeVersion {
+  int version = 1;
+  double from_sim_time_s = 0.0;
+  std::string source;  // "scenario", "variant", "posted" or "watched file"
 };
 
 /// The parts of one class in one trial.
@@ -45,6 +54,8 @@ struct TrialResult {
   int operator_fallbacks = 0;        // of those, where it found nothing and asked a person
   std::map<std::string, ClassResult> classes;
   std::vector<PartResult> parts;
+  // The trees the trial ticked, when a reload replaced the first (else empty: one tree).
+  std::vector<TreeVersion> tree_versions;
 };
 
 /// All trials of one `evbsort run` (or one server run).

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <map>
@@ -16,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "bt/error.h"
 #include "bt/factory.h"
 #include "bt/observer.h"
 #include "bt/skills/skills.h"
@@ -56,6 +58,11 @@ constexpr double kControlPeriodS = 0.01;  // physics and robot control tick
 constexpr int kTicksPerTreeTick = 10;     // the tree ticks at 10 Hz
 constexpr double kSnapshotPeriodS = 0.1;
 
+bool isActive(RunStatus status) {
+  return status == RunStatus::kCreated || status == RunStatus::kRunning ||
+         status == RunStatus::kPaused;
+}
+
 std::string toPng(const std::vector<std::uint8_t>& bytes) {
   return std::string(bytes.begin(), bytes.end());
 }
@@ -77,11 +84,14 @@ struct Run::Impl : bt::StatusObserver {
     robot = &trial->robot();
 
     const sim::Scenario& scenario = world->scenario();
-    skills::registerSkills(factory, robot);
+    skills::registerSkills(*factory, robot);
     // The scenario's tree, or the variant the run was given (either includes the subtrees it
     // uses, as BehaviorTree.CPP files do).
-    const std::string main_id = factory.registerBehaviorTreeFromFile(
-        config.tree_file.empty() ? scenario.tree_file : config.tree_file);
+    tree_file = config.tree_file.empty() ? scenario.tree_file : config.tree_file;
+    const std::string main_id = factory->registerBehaviorTreeFromFile(tree_file);
+    tree_versions.push_back({1, 0.0, config.tree_file.empty() ? "scenario" : "variant"});
+    if (config.watch_tree) watched_mtime = fileTime(tree_file);
+    tree_xml = readText(tree_file);
     bt::Blackboard::Ptr blackboard = bt::Blackboard::create();
     blackboard->set("n_view_points", bt::Any(static_cast<int>(scenario.view_points.size())));
     for (sim::PartClass part_class : sim::kAllPartClasses) {
@@ -95,22 +105,164 @@ struct Run::Impl : bt::StatusObserver {
       blackboard->set("n_" + name, bt::Any(count));
       blackboard->set("attempts_" + name, bt::Any(attempts));
     }
-    tree = factory.createTree(main_id.empty() ? "SortBattery" : main_id, blackboard);
-    tree_snapshot = std::make_unique<bt::SnapshotObserver>(tree);
-    tree.addObserver(tree_snapshot.get());
-    tree.addObserver(this);
+    tree = factory->createTree(main_id.empty() ? "SortBattery" : main_id, blackboard);
     if (config.groot2_port) {
       // It only reads statuses the tree reports: a run gives the same results without it.
-      groot2 = std::make_unique<mission::Groot2Publisher>(tree, factory, config.groot2_host,
+      groot2 = std::make_unique<mission::Groot2Publisher>(tree, *factory, config.groot2_host,
                                                           *config.groot2_port);
-      tree.addObserver(groot2.get());
+      groot2->setBreakpoints(groot2Breakpoints());
     }
+    observeTree();
     publish(RunStatus::kCreated);
   }
 
   ~Impl() override {
+    forgetTree();
+    // Its thread calls into this run (Groot2's hooks): it goes before what those calls use.
+    groot2.reset();
+  }
+
+  // Groot2's breakpoint hooks are the run's breakpoints, set by uid on the run thread.
+  mission::Groot2Breakpoints groot2Breakpoints() {
+    mission::Groot2Breakpoints hooks;
+    hooks.add = [this](std::uint16_t uid) {
+      return call([&] {
+        const std::vector<BreakpointNode> found =
+            mission::TreeDebugger::find(tree, std::to_string(uid));
+        std::vector<BreakpointNode> by_uid;
+        for (const BreakpointNode& node : found) {
+          if (node.uid == uid) by_uid.push_back(node);
+        }
+        debugger.add(by_uid);
+        return !by_uid.empty();
+      });
+    };
+    hooks.remove = [this](std::uint16_t uid) {
+      return call([&] { return debugger.remove({BreakpointNode{uid, {}, {}, {}}}) > 0; });
+    };
+    hooks.clear = [this] {
+      const bool held = call([&] {
+        debugger.clear();
+        return breakpoint_hit.has_value();
+      });
+      if (held) resumeRun();
+    };
+    hooks.resume = [this](std::uint16_t uid) {
+      if (call([&] { return breakpoint_hit && breakpoint_hit->node.uid == uid; })) resumeRun();
+    };
+    hooks.list = [this] {
+      return call([&] {
+        std::vector<std::uint16_t> uids;
+        for (const BreakpointNode& node : debugger.breakpoints()) uids.push_back(node.uid);
+        return uids;
+      });
+    };
+    return hooks;
+  }
+
+  void resumeRun() {
+    pause_requested = false;
+    commands_cv.notify_all();
+  }
+
+  void observeTree() {
+    tree_snapshot = std::make_unique<bt::SnapshotObserver>(tree);
+    tree.addObserver(tree_snapshot.get());
+    tree.addObserver(this);
+    tree.addObserver(&debugger);
+    if (groot2) tree.addObserver(groot2.get());
+  }
+
+  void forgetTree() {
     if (groot2) tree.removeObserver(groot2.get());
+    tree.removeObserver(&debugger);
     tree.removeObserver(this);
+    if (tree_snapshot) tree.removeObserver(tree_snapshot.get());
+  }
+
+  // ------------------------------------------------------------------------ tree reload
+  static std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }
+
+  static std::optional<std::filesystem::file_time_type> fileTime(const std::string& path) {
+    std::error_code error;
+    const auto time = std::filesystem::last_write_time(path, error);
+    if (error) return std::nullopt;
+    return time;
+  }
+
+  // Builds the posted tree now, so that every problem is found before it is accepted; it takes
+  // over at the next part boundary.
+  int prepareTree(const std::string& xml, const std::string& source) {
+    auto next = std::make_unique<PendingTree>();
+    next->factory = std::make_unique<bt::Factory>();
+    skills::registerSkills(*next->factory, robot);
+    // Its <include>s resolve against the run's tree file, as that file's own do.
+    const std::string name =
+        (std::filesystem::path(tree_file).parent_path() / ("(" + source + " tree)")).string();
+    next->tree = next->factory->createTreeFromText(xml, tree.rootBlackboard(), name);
+    next->source = source;
+    next->xml = xml;
+    // A newer post replaces a tree still pending, under the same version.
+    next->version = tree_versions.back().version + 1;
+    const int version = next->version;
+    pending_tree = std::move(next);
+    emit("tree", {{"version", version}, {"status", "pending"}, {"source", source}});
+    if (!tree_started) swapTree();  // a tree not yet ticked is replaced at once
+    return version;
+  }
+
+  void swapTree() {
+    part_boundary = false;
+    std::unique_ptr<PendingTree> next = std::move(pending_tree);
+    tree.haltTree();  // the old tree's running actions are cancelled
+    forgetTree();
+    // The new tree starts from its root: each class has the parts the robot has not yet done.
+    bt::Blackboard::Ptr blackboard = tree.rootBlackboard();
+    for (sim::PartClass part_class : sim::kAllPartClasses) {
+      const std::string name(sim::toString(part_class));
+      int count = 0;
+      for (const sim::PartSpec& part : world->scenario().parts) {
+        count += part.part_class == part_class;
+      }
+      blackboard->set("n_" + name, bt::Any(std::max(0, count - robot->partsDone(part_class))));
+    }
+    bt::Tree old_tree = std::move(tree);
+    std::unique_ptr<bt::Factory> old_factory = std::move(factory);
+    tree = std::move(next->tree);
+    factory = std::move(next->factory);
+    tree.setTime(world->time());
+    const std::vector<std::string> dropped = debugger.retarget(tree);
+    if (groot2) groot2->setTree(tree, *factory);
+    observeTree();
+    tree_versions.push_back({next->version, world->time(), next->source});
+    tree_xml = std::move(next->xml);
+    nlohmann::json payload = {
+        {"version", next->version}, {"status", "active"}, {"source", next->source}};
+    if (!dropped.empty()) payload["breakpoints_dropped"] = dropped;
+    emit("tree", payload);
+    spdlog::info("run {}: tree version {} ({}) takes over at {:.1f} s", id, next->version,
+                 next->source, world->time());
+  }
+
+  // `evbsort run --watch-tree`: the tree file changed; a broken edit is reported and ignored.
+  void reloadWatchedFile() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now < next_watch_check) return;
+    next_watch_check = now + std::chrono::milliseconds(500);
+    const auto time = fileTime(tree_file);
+    if (!time || time == watched_mtime) return;
+    watched_mtime = time;
+    try {
+      prepareTree(readText(tree_file), "watched file");
+      spdlog::info("run {}: {} changed: it takes over at the next part", id, tree_file);
+    } catch (const std::exception& error) {
+      spdlog::error("run {}: {} changed but does not load; the run keeps its tree:\n{}", id,
+                    tree_file, error.what());
+      emit("tree", {{"status", "rejected"}, {"source", "watched file"}, {"error", error.what()}});
+    }
   }
 
   // ------------------------------------------------------------------------ events
@@ -124,6 +276,11 @@ struct Run::Impl : bt::StatusObserver {
       } else if (change.previous == bt::NodeStatus::kRunning) {
         class_time_s[name] += world->time() - class_started_s[name];
       }
+    }
+    // A part placed or given up ends a cycle: a pending tree may take over.
+    if (pending_tree && change.status == bt::NodeStatus::kSuccess &&
+        (id_of == "Place" || id_of == "GiveUpPart")) {
+      part_boundary = true;
     }
     nlohmann::json payload = {{"uid", change.uid},
                               {"path", std::string(change.path)},
@@ -210,6 +367,7 @@ struct Run::Impl : bt::StatusObserver {
         continue;
       }
       if (status == RunStatus::kPaused) {
+        breakpoint_hit.reset();
         status = RunStatus::kRunning;
         emit("run", {{"status", "running"}});
       }
@@ -219,10 +377,23 @@ struct Run::Impl : bt::StatusObserver {
           tree.setTime(world->time());
           const sim::ProfileScope timed(sim::ProfileSection::kTree);
           const bt::NodeStatus root = tree.tickExactlyOnce();
+          tree_started = true;
           if (bt::isCompleted(root)) {
             status = RunStatus::kFinished;
             break;
           }
+          if (part_boundary && pending_tree) swapTree();
+          if (std::optional<BreakpointHit> hit = debugger.takeHit()) {
+            breakpoint_hit = hit;
+            pause_requested = true;
+            if (groot2) groot2->breakpointReached(hit->node.uid);
+            emit("breakpoint", {{"uid", hit->node.uid},
+                                {"path", hit->node.path},
+                                {"name", hit->node.name},
+                                {"type", hit->node.type},
+                                {"step", hit->by_step}});
+          }
+          if (config.watch_tree) reloadWatchedFile();
         }
       } catch (const std::exception& error) {
         failure = error.what();
@@ -361,8 +532,10 @@ struct Run::Impl : bt::StatusObserver {
       view.name = node.name;
       view.type = node.id;
       view.status = std::string(bt::toString(node.status));
+      view.path = node.path;
       view.time_running_s = node.running_time_s;
       view.failures = static_cast<int>(node.failure_count);
+      view.breakpoint = debugger.has(node.uid);
       if (node.status == bt::NodeStatus::kRunning && node.depth > deepest_depth) {
         deepest_depth = node.depth;
         deepest = node.path;
@@ -370,6 +543,9 @@ struct Run::Impl : bt::StatusObserver {
       snap->tree.push_back(std::move(view));
     }
     snap->current_node = deepest;
+    snap->tree_version = tree_versions.back().version;
+    if (pending_tree) snap->tree_version_pending = pending_tree->version;
+    snap->breakpoint_hit = breakpoint_hit;
     if (!failure.empty()) snap->failure = failure;
     // A newer camera frame (rendered for an operator request) becomes the published image.
     if (const sim::RgbdFrame* frame = robot->detectionDriver().lastFrame();
@@ -456,7 +632,22 @@ struct Run::Impl : bt::StatusObserver {
   }
 
   TrialResult trialResult() const {
-    return scoreTrial(*trial, config.seed, wall_time_s, class_time_s);
+    TrialResult result = scoreTrial(*trial, config.seed, wall_time_s, class_time_s);
+    if (tree_versions.size() > 1) {
+      result.tree_versions = tree_versions;
+      // The version that released a part is the one ticking at its release.
+      const auto& logs = trial->ledger().logs();
+      for (PartResult& part : result.parts) {
+        const auto log = logs.find(part.id);
+        if (log == logs.end() || log->second.release_time_s < 0) continue;
+        for (const TreeVersion& version : tree_versions) {
+          if (version.from_sim_time_s <= log->second.release_time_s) {
+            part.tree_version = version.version;
+          }
+        }
+      }
+    }
+    return result;
   }
 
   std::string id;
@@ -464,9 +655,27 @@ struct Run::Impl : bt::StatusObserver {
   std::unique_ptr<mission::SimulatedTrial> trial;
   sim::World* world = nullptr;         // the trial's
   mission::KmrRobot* robot = nullptr;  // the trial's
-  bt::Factory factory;
+  // The tree and the factory that built it (its nodes use the factory's registrations).
+  std::unique_ptr<bt::Factory> factory = std::make_unique<bt::Factory>();
   bt::Tree tree;
+  std::string tree_file;  // the run's tree file: reloads resolve <include>s against it
+  std::string tree_xml;   // the text of the tree ticking (its main file; <include>s as written)
   std::unique_ptr<bt::SnapshotObserver> tree_snapshot;
+  mission::TreeDebugger debugger;
+  std::optional<BreakpointHit> breakpoint_hit;  // the run thread's; published in snapshots
+  struct PendingTree {
+    std::unique_ptr<bt::Factory> factory;
+    bt::Tree tree;
+    std::string source;
+    std::string xml;
+    int version = 0;
+  };
+  std::unique_ptr<PendingTree> pending_tree;  // a reload waiting for the next part boundary
+  bool part_boundary = false;
+  bool tree_started = false;  // ticked at least once
+  std::vector<TreeVersion> tree_versions;
+  std::optional<std::filesystem::file_time_type> watched_mtime;
+  std::chrono::steady_clock::time_point next_watch_check;
   std::unique_ptr<mission::Groot2Publisher> groot2;  // when config.groot2_port is set
   std::map<std::string, double> class_started_s;
   std::map<std::string, double> class_time_s;
@@ -545,6 +754,116 @@ void Run::stop() {
 
 void Run::wait() {
   if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+namespace {
+
+const char* directionName(bt::PortDirection direction) {
+  switch (direction) {
+    case bt::PortDirection::kInput:
+      return "input";
+    case bt::PortDirection::kOutput:
+      return "output";
+    case bt::PortDirection::kInOut:
+      return "inout";
+  }
+  return "input";
+}
+
+}  // namespace
+
+std::vector<BreakpointNode> Run::addBreakpoint(const std::string& node) {
+  return impl_->call([&] {
+    std::vector<BreakpointNode> found = mission::TreeDebugger::find(impl_->tree, node);
+    if (found.empty()) {
+      throw UnknownNodeError("run " + impl_->id + ": no node of its tree is named '" + node +
+                             "' (a uid, path, name or type)");
+    }
+    impl_->debugger.add(found);
+    return found;
+  });
+}
+
+int Run::removeBreakpoint(const std::string& node) {
+  return impl_->call([&] {
+    const std::vector<BreakpointNode> found = mission::TreeDebugger::find(impl_->tree, node);
+    if (found.empty()) {
+      throw UnknownNodeError("run " + impl_->id + ": no node of its tree is named '" + node + "'");
+    }
+    return impl_->debugger.remove(found);
+  });
+}
+
+void Run::clearBreakpoints() {
+  impl_->call([&] { impl_->debugger.clear(); });
+}
+
+std::vector<BreakpointNode> Run::breakpoints() const {
+  return impl_->call([impl = impl_.get()] { return impl->debugger.breakpoints(); });
+}
+
+void Run::step() {
+  impl_->call([&] {
+    if (impl_->status != RunStatus::kPaused) {
+      throw RunStateError(std::string("run ") + impl_->id + " is " + toString(impl_->status) +
+                          ", not paused: only a paused run steps");
+    }
+    impl_->debugger.stepToNextNode();
+  });
+  resume();
+}
+
+NodeDetails Run::nodeDetails(int uid) const {
+  return impl_->call([&] {
+    const bt::TreeNode* node =
+        uid > 0 && uid <= 0xffff ? impl_->tree.nodeByUid(static_cast<std::uint16_t>(uid)) : nullptr;
+    if (node == nullptr) {
+      throw UnknownNodeError("run " + impl_->id + ": its tree has no node " + std::to_string(uid));
+    }
+    NodeDetails details;
+    details.node = {node->uid(), node->fullPath(), node->name(), node->registrationId()};
+    details.status = std::string(bt::toString(node->status()));
+    details.breakpoint = impl_->debugger.has(node->uid());
+    for (const bt::PortBinding& port : node->config().ports) {
+      NodePort out;
+      out.name = port.info.name;
+      out.direction = directionName(port.info.direction);
+      out.written = port.raw;
+      out.key = port.key;
+      if (port.entry != nullptr) {
+        out.value = port.entry->value.empty() ? "" : port.entry->value.toString();
+      } else if (!port.literal.empty()) {
+        out.value = port.literal.toString();
+      }
+      details.ports.push_back(std::move(out));
+    }
+    if (const bt::Blackboard::Ptr& blackboard = node->config().blackboard) {
+      for (const std::string& key : blackboard->keys()) {
+        const bt::Blackboard::Entry* entry = blackboard->getEntry(key);
+        details.blackboard.emplace_back(
+            key, entry == nullptr || entry->value.empty() ? "" : entry->value.toString());
+      }
+    }
+    return details;
+  });
+}
+
+int Run::reloadTree(const std::string& xml) {
+  return impl_->call([&] {
+    if (!isActive(impl_->status)) {
+      throw RunStateError(std::string("run ") + impl_->id + " has ended (" +
+                          toString(impl_->status) + "): its tree can no longer change");
+    }
+    return impl_->prepareTree(xml, "posted");
+  });
+}
+
+std::string Run::treeXml() const {
+  return impl_->call([impl = impl_.get()] { return impl->tree_xml; });
+}
+
+std::vector<TreeVersion> Run::treeVersions() const {
+  return impl_->call([impl = impl_.get()] { return impl->tree_versions; });
 }
 
 std::shared_ptr<const RunSnapshot> Run::snapshot() const {

@@ -14,6 +14,7 @@
 #include "server/mission/mission_report.h"
 #include "server/mission/operator_desk.h"
 #include "server/mission/operator_mode.h"
+#include "server/mission/tree_debugger.h"
 #include "sim/profile.h"
 #include "sim/types.h"
 
@@ -35,6 +36,8 @@ struct RunConfig {
   std::string groot2_host = "127.0.0.1";  // the address the Groot2 publisher binds
   bool profile = false;   // time the trial's parts (sim/profile.h); changes nothing simulated
   std::string tree_file;  // a BT XML to run instead of the scenario's tree (a tree variant)
+  // Reload the tree when its file changes (`evbsort run --watch-tree`), as a posted tree is.
+  bool watch_tree = false;
 };
 
 enum class RunStatus { kCreated, kRunning, kPaused, kFinished, kStopped, kFailed };
@@ -62,8 +65,31 @@ struct TreeNodeView {
   std::string name;
   std::string type;
   std::string status;  // IDLE, RUNNING, SUCCESS, FAILURE, SKIPPED
+  std::string path;    // unique in the tree
   double time_running_s = 0.0;
   int failures = 0;
+  bool breakpoint = false;
+};
+
+using mission::BreakpointHit;
+using mission::BreakpointNode;
+
+/// One port of a node, for the tree view's node details.
+struct NodePort {
+  std::string name;
+  std::string direction;  // input | output | inout
+  std::string written;    // as written in the XML (or its default): a literal or "{key}"
+  std::string key;        // the blackboard key when it is remapped to one
+  std::string value;      // its value now, as text ("" when unset)
+};
+
+/// A node with its ports and the entries of the blackboard it reads.
+struct NodeDetails {
+  BreakpointNode node;
+  std::string status;
+  bool breakpoint = false;
+  std::vector<NodePort> ports;
+  std::vector<std::pair<std::string, std::string>> blackboard;  // key, value as text (sorted)
 };
 
 /// The state published by the run thread after each tree tick (immutable once published).
@@ -103,7 +129,10 @@ struct RunSnapshot {
   std::vector<Eigen::Vector3d> arm_path_B;
   bool operator_waiting = false;  // a request is open at the operator desk
   std::vector<TreeNodeView> tree;
-  std::optional<std::string> failure;  // why the run failed, when status is kFailed
+  int tree_version = 1;
+  std::optional<int> tree_version_pending;      // a reload waiting for the next part boundary
+  std::optional<BreakpointHit> breakpoint_hit;  // why the run is paused, when a breakpoint did it
+  std::optional<std::string> failure;           // why the run failed, when status is kFailed
 };
 
 /// An event for the log and the Server-Sent Events stream.
@@ -116,6 +145,11 @@ struct RunEvent {
 
 /// Errors of run commands that do not fit the run's state (the server answers 409).
 struct RunStateError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A node name that matches no node of the run's tree (the server answers 404).
+struct UnknownNodeError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
@@ -137,6 +171,33 @@ class Run {
   void stop();    // ends the run; the report covers what was done
   /// Blocks until the run thread has ended (finished, stopped or failed).
   void wait();
+
+  // Debugging the tree. A breakpoint pauses the run when its node starts (leaves IDLE): the tick
+  // that started it ends, and the world stops before its next step.
+  /// Sets breakpoints on every node `node` names (uid, path, name or type: "Grasp" names the
+  /// Grasp of every class subtree); returns them. Throws UnknownNodeError when none.
+  std::vector<BreakpointNode> addBreakpoint(const std::string& node);
+  /// Removes the breakpoints of the nodes `node` names; returns how many were set. Throws
+  /// UnknownNodeError when it names no node.
+  int removeBreakpoint(const std::string& node);
+  void clearBreakpoints();
+  std::vector<BreakpointNode> breakpoints() const;
+  /// From paused: runs until the next node starts, then pauses. Throws RunStateError when the
+  /// run is not paused.
+  void step();
+  /// A node's ports and blackboard now. Throws UnknownNodeError for an unknown uid.
+  NodeDetails nodeDetails(int uid) const;
+
+  /// Replaces the tree: `xml` (BehaviorTree.CPP v4, its <include>s relative to the run's tree
+  /// file) is checked and built now, and throws bt::BtError with the lines of every problem
+  /// (the run is untouched). It takes over at the next boundary between parts (a part placed
+  /// or given up; at once before the first tick), keeping the root blackboard, whose part
+  /// counts become those still to collect. Returns the version it will have.
+  int reloadTree(const std::string& xml);
+  /// The XML of the tree ticking now, as written (its main file or the text posted).
+  std::string treeXml() const;
+  /// The trees the run has ticked, oldest first.
+  std::vector<TreeVersion> treeVersions() const;
 
   std::shared_ptr<const RunSnapshot> snapshot() const;
   std::shared_ptr<const CameraImage> camera() const;  // null before the first frame

@@ -12,11 +12,12 @@ evb_add_test_suite(evb_mission_pieces_tests unit
           release_spots_test.cpp
           seed_streams_test.cpp
           part_ledger_test.cpp
+          tree_debugger_test.cpp
   LIBS evb_mission)
 
 # Groot2 live monitoring: the publisher on a small tree of built-in nodes, asked by a ZeroMQ
 # client of the test's own.
 evb_add_test_suite(evb_groot2_publisher_tests unit
   SOURCES groot2_publisher_test.cpp
-  LIBS evb_mission tinyxml2::tinyxml2 PkgConfig::ZMQ)
+  LIBS evb_mission tinyxml2::tinyxml2 nlohmann_json::nlohmann_json PkgConfig::ZMQ)
 target_include_directories(evb_groot2_publisher_tests SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 
 #include "bt/factory.h"
 #include "bt/tree.h"
+#include "server/mission/tree_debugger.h"
 
 namespace evb::mission {
 namespace {
@@ -178,6 +180,144 @@ TEST_F(Groot2PublisherTest, StatusDecodesToEveryNodesUidAndStatusWhileTheTreeRun
                                                                  : static_cast<int>(node->status());
     EXPECT_EQ(done.at(node->uid()), expected) << "uid " << node->uid();
   }
+}
+
+TEST_F(Groot2PublisherTest, AReloadedTreeIsServedUnderANewTreeId) {
+  ASSERT_NE(publisher_, nullptr);
+  Client client(port_);
+  std::optional<Reply> before = client.request('T', 1);
+  ASSERT_TRUE(before);
+  bt::Tree other = factory_.createTreeFromText(R"(
+<root BTCPP_format="4">
+  <BehaviorTree ID="Other">
+    <Fallback name="other_fallback">
+      <AlwaysFailure/>
+      <AlwaysSuccess/>
+      <AlwaysSuccess/>
+    </Fallback>
+  </BehaviorTree>
+</root>)");
+  tree_.removeObserver(publisher_.get());
+  publisher_->setTree(other, factory_);
+  other.addObserver(publisher_.get());
+
+  std::optional<Reply> after = client.request('T', 2);
+  ASSERT_TRUE(after);
+  ASSERT_EQ(after->parts.size(), 2u);
+  // Groot2 notices a new tree by its id in every reply's header.
+  EXPECT_NE(after->parts[0].substr(6), before->parts[0].substr(6));
+  EXPECT_NE(after->parts[1].find("other_fallback"), std::string::npos) << after->parts[1];
+  EXPECT_EQ(after->parts[1].find("main_sequence"), std::string::npos);
+
+  other.setTime(0.0);
+  ASSERT_EQ(other.tickExactlyOnce(), bt::NodeStatus::kSuccess);
+  std::optional<Reply> status = client.request('S', 3);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->parts[0].substr(6), after->parts[0].substr(6));
+  // Four nodes; the fallback reset them: IDLE after FAILURE, SUCCESS, and the third never ran.
+  EXPECT_EQ(decodeStatus(status->parts[1]),
+            (std::map<int, int>{{1, kIdleAfterSuccess}, {2, 13}, {3, kIdleAfterSuccess}, {4, 0}}));
+  other.removeObserver(publisher_.get());
+  tree_.addObserver(publisher_.get());  // the fixture removes it from tree_
+}
+
+// Groot2's breakpoint hooks become the run's breakpoints: here a TreeDebugger on the fixture's tree
+// stands where the run's is, and the test plays the run's part of calling breakpointReached.
+TEST_F(Groot2PublisherTest, BreakpointHooksAreTheRunsBreakpointsAndTheirStopIsPublished) {
+  ASSERT_NE(publisher_, nullptr);
+  TreeDebugger debugger;
+  std::vector<std::uint16_t> resumed;
+  Groot2Breakpoints hooks;
+  hooks.add = [&](std::uint16_t uid) {
+    const std::vector<BreakpointNode> found = TreeDebugger::find(tree_, std::to_string(uid));
+    debugger.add(found);
+    return !found.empty();
+  };
+  hooks.remove = [&](std::uint16_t uid) { return debugger.remove({{uid, {}, {}, {}}}) > 0; };
+  hooks.clear = [&] { debugger.clear(); };
+  hooks.resume = [&](std::uint16_t uid) { resumed.push_back(uid); };
+  hooks.list = [&] {
+    std::vector<std::uint16_t> uids;
+    for (const BreakpointNode& node : debugger.breakpoints()) uids.push_back(node.uid);
+    return uids;
+  };
+  publisher_->setBreakpoints(hooks);
+  tree_.addObserver(&debugger);
+  Client client(port_);
+
+  // A breakpoint before the Sleep's tick (uid 4): the reply is the header alone.
+  std::optional<Reply> reply =
+      client.request('I', 1, {R"({"uid":4,"position":0,"mode":0,"once":false,"enabled":true,
+                   "desired_status":"SKIPPED"})"});
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->parts.size(), 1u) << reply->parts[0];
+  EXPECT_EQ(reply->parts[0][1], 'I');
+  EXPECT_TRUE(debugger.has(4));
+  reply = client.request('D', 2);
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->parts.size(), 2u);
+  const auto dump = nlohmann::json::parse(reply->parts[1]);
+  ASSERT_EQ(dump.size(), 1u);
+  EXPECT_EQ(dump[0]["uid"], 4);
+  EXPECT_EQ(dump[0]["mode"], 0);
+  EXPECT_EQ(dump[0]["enabled"], true);
+
+  // What cannot be a breakpoint is refused: a REPLACE hook, a node the tree does not have.
+  reply = client.request('I', 3, {R"({"uid":2,"position":0,"mode":1,"once":false,"enabled":true,
+                                      "desired_status":"SUCCESS"})"});
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->parts[0], "error");
+  reply = client.request('I', 4, {R"({"uid":99,"position":0,"mode":0,"once":false,
+                                      "enabled":true,"desired_status":"SKIPPED"})"});
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->parts[0], "error");
+  reply = client.request('R', 5, {R"({"uid":5,"position":0})"});
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->parts[0], "error") << "no breakpoint on uid 5";
+
+  // The Sleep starts: the tree stops there and Groot2 hears of it on the PUB socket: a header
+  // with 'N' and the uid in decimal.
+  zmq::context_t context;
+  zmq::socket_t subscriber(context, zmq::socket_type::sub);
+  subscriber.set(zmq::sockopt::linger, 0);
+  subscriber.set(zmq::sockopt::rcvtimeo, 100);
+  subscriber.set(zmq::sockopt::subscribe, "");
+  subscriber.connect("tcp://127.0.0.1:" + std::to_string(port_ + 1));
+  tree_.setTime(0.0);
+  ASSERT_EQ(tree_.tickExactlyOnce(), bt::NodeStatus::kRunning);
+  const std::optional<BreakpointHit> hit = debugger.takeHit();
+  ASSERT_TRUE(hit);
+  ASSERT_EQ(hit->node.uid, 4);
+  std::vector<zmq::message_t> notification;
+  // A subscription takes a moment to reach the publisher: the run's notice is sent again here
+  // until it arrives.
+  for (int attempt = 0; attempt < 30 && notification.empty(); ++attempt) {
+    publisher_->breakpointReached(hit->node.uid);
+    (void)zmq::recv_multipart(subscriber, std::back_inserter(notification));
+  }
+  ASSERT_EQ(notification.size(), 2u);
+  ASSERT_EQ(notification[0].size(), 6u);
+  EXPECT_EQ(notification[0].data<char>()[0], 2);
+  EXPECT_EQ(notification[0].data<char>()[1], 'N');
+  EXPECT_EQ(notification[1].to_string(), "4");
+
+  // Unlock: the run resumes; remove_when_done removes the breakpoint.
+  reply = client.request('U', 6, {R"({"uid":4,"position":0,"desired_status":"SKIPPED",
+                                      "remove_when_done":true})"});
+  ASSERT_TRUE(reply);
+  ASSERT_EQ(reply->parts.size(), 1u) << reply->parts[0];
+  EXPECT_EQ(resumed, (std::vector<std::uint16_t>{4}));
+  EXPECT_FALSE(debugger.has(4));
+  reply = client.request('I', 7, {R"([{"uid":2,"position":0,"mode":0,"once":false,"enabled":true,
+                                       "desired_status":"SKIPPED"},
+                                      {"uid":5,"position":0,"mode":0,"once":true,"enabled":true,
+                                       "desired_status":"SKIPPED"}])"});
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(debugger.breakpoints().size(), 2u);
+  reply = client.request('A', 8);
+  ASSERT_TRUE(reply);
+  EXPECT_TRUE(debugger.breakpoints().empty());
+  tree_.removeObserver(&debugger);
 }
 
 TEST_F(Groot2PublisherTest, UnknownAndUnsupportedRequestsGetTheErrorReply) {
