@@ -54,6 +54,13 @@ async function parse(response) {
 
 export async function getJson(path) { return parse(await request('GET', path)); }
 export async function postJson(path, body = {}) { return parse(await request('POST', path, body)); }
+export async function deleteJson(path) { return parse(await request('DELETE', path)); }
+/** A text answer (the tree's XML); JSON error bodies become ApiErrors as for getJson. */
+export async function getText(path) {
+  const response = await request('GET', path);
+  if (!response.ok) return parse(response);
+  return response.text();
+}
 
 /** An image as an ImageBitmap plus the response headers (frame number, sim time). */
 export async function getImage(path) {

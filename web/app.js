@@ -4,8 +4,8 @@
 import {askToken, followEvents, getJson, postJson} from './api.js';
 import {CameraView} from './camera.js';
 import {MapView} from './map.js';
-import {renderTree} from './tree.js';
-import {loadScenarios, onStart, renderResults, renderRuns} from './runs.js';
+import {TreeView} from './tree.js';
+import {RunsCompare, loadScenarios, onStart, renderResults, renderRuns} from './runs.js';
 
 const $ = (id) => document.getElementById(id);
 const camera = new CameraView();
@@ -16,6 +16,7 @@ let comparison = null;  // the runs compared
 const reports = new Map();  // run id -> report of an ended run (it no longer changes)
 let runId = null;
 let runInfo = null;
+const treeView = new TreeView({onRunChanged: (info) => showRun(info), banner: (text) => banner(text)});
 let stopEvents = null;
 
 function banner(text) {
@@ -93,6 +94,8 @@ function select(id) {
   location.hash = id ? `run=${id}` : '';
   camera.setRun(id);
   map.setRun(id);
+  treeView.setRun(id);
+  if (id) treeView.refreshBreakpoints().catch(() => {});
   if (scene3d) scene3d.setRun(id).catch((error) => banner(`3D view: ${error.message}`));
   $('timeline-info').textContent = id ? `run ${id}` : '';
   followRun(id);
@@ -166,7 +169,9 @@ async function refreshState() {
 
 async function refreshTree() {
   if (!isLive()) return;
-  try { renderTree(await getJson(`/api/runs/${runId}/tree`)); } catch { /* no snapshot yet */ }
+  let tree;
+  try { tree = await getJson(`/api/runs/${runId}/tree`); } catch { return; /* no snapshot yet */ }
+  treeView.update(tree);
 }
 
 // Each poller waits for its previous request, so a slow server is never flooded.
@@ -199,6 +204,8 @@ async function main() {
   every(1000, refreshRun);
   every(2000, refreshRuns);
   every(2000, refreshReport);
+  const compare = new RunsCompare();
+  every(5000, () => compare.refresh());
   // 10 Hz, the rate the run publishes its state at in real time; the server serialises each state
   // once for every client.
   every(100, refreshState);

@@ -87,6 +87,11 @@ nlohmann::json stateJson(const RunSnapshot& snapshot);
 nlohmann::json cameraJson(const CameraImage& image);
 /// `GET .../tree`: the nodes with parent links, statuses, time and failures (own and subtree).
 nlohmann::json treeJson(const RunSnapshot& snapshot);
+/// A breakpoint's node {uid, path, name, type}; a hit adds sim_time_s and step.
+nlohmann::json breakpointNodeJson(const BreakpointNode& node);
+nlohmann::json breakpointHitJson(const BreakpointHit& hit);
+/// `GET .../tree/nodes/{uid}`: the node with its ports and blackboard entries.
+nlohmann::json nodeDetailsJson(const NodeDetails& details);
 /// `GET .../operator` for a pending request (picture as a URL under `picture_url`).
 nlohmann::json operatorRequestJson(const OperatorRequest& request, const std::string& run_path);
 nlohmann::json trackingOutcomeJson(const TrackingOutcome& outcome, const std::string& run_path);

@@ -170,16 +170,52 @@ json treeJson(const RunSnapshot& s) {
                      {"parent", node.parent_uid},
                      {"name", node.name},
                      {"type", node.type},
+                     {"path", node.path},
                      {"status", node.status},
                      {"time_s", round3(node.time_running_s)},
                      {"failures", node.failures},
                      {"subtree_failures", subtree_failures[i]},
-                     {"current", node.status == "RUNNING" && !has_running_child[i]}});
+                     {"current", node.status == "RUNNING" && !has_running_child[i]},
+                     {"breakpoint", node.breakpoint}});
   }
-  return json{{"status", toString(s.status)},
-              {"sim_time_s", round3(s.sim_time_s)},
-              {"current_node", s.current_node},
-              {"nodes", nodes}};
+  json out{{"status", toString(s.status)},
+           {"sim_time_s", round3(s.sim_time_s)},
+           {"current_node", s.current_node},
+           {"version", s.tree_version},
+           {"version_pending", s.tree_version_pending ? json(*s.tree_version_pending) : json()},
+           {"breakpoint_hit", s.breakpoint_hit ? breakpointHitJson(*s.breakpoint_hit) : json()},
+           {"nodes", nodes}};
+  return out;
+}
+
+json breakpointNodeJson(const BreakpointNode& node) {
+  return json{{"uid", node.uid}, {"path", node.path}, {"name", node.name}, {"type", node.type}};
+}
+
+json breakpointHitJson(const BreakpointHit& hit) {
+  json out = breakpointNodeJson(hit.node);
+  out["sim_time_s"] = round3(hit.sim_time_s);
+  out["step"] = hit.by_step;
+  return out;
+}
+
+json nodeDetailsJson(const NodeDetails& details) {
+  json ports = json::array();
+  for (const NodePort& port : details.ports) {
+    ports.push_back({{"name", port.name},
+                     {"direction", port.direction},
+                     {"written", port.written},
+                     {"key", port.key},
+                     {"value", port.value}});
+  }
+  json blackboard = json::object();
+  for (const auto& [key, value] : details.blackboard) blackboard[key] = value;
+  json out = breakpointNodeJson(details.node);
+  out["status"] = details.status;
+  out["breakpoint"] = details.breakpoint;
+  out["ports"] = ports;
+  out["blackboard"] = blackboard;
+  return out;
 }
 
 json operatorRequestJson(const OperatorRequest& request, const std::string& run_path) {

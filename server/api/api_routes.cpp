@@ -18,6 +18,7 @@
 
 #include "bt/error.h"
 #include "server/mission/groot2_publisher.h"
+#include "server/store/trial_statistics.h"
 #include "sim/robot_model.h"
 #include "sim/scenario_error.h"
 
@@ -60,6 +61,8 @@ void runHandler(const Handler& handler, const httplib::Request& req, httplib::Re
     sendError(res, 409, "too_many_runs", error.what(), req.path);
   } catch (const RunStateError& error) {
     sendError(res, 409, "conflict", error.what(), req.path);
+  } catch (const UnknownNodeError& error) {
+    sendError(res, 404, "unknown_node", error.what(), req.path);
   } catch (const mission::Groot2PortError& error) {
     sendError(res, 409, "groot2_port_in_use", error.what(), req.path);
   } catch (const sim::ScenarioError& error) {
@@ -333,6 +336,113 @@ json loadRobotFigures(const std::string& source_root) {
   }
 }
 
+// The tree's debugging: breakpoints, a step, a node's ports and blackboard, a tree reload.
+void registerTreeDebugRoutes(httplib::Server& server, RunManager& manager) {
+  const auto breakpointsJson = [](const Run& run) {
+    json list = json::array();
+    for (const BreakpointNode& node : run.breakpoints()) list.push_back(breakpointNodeJson(node));
+    std::shared_ptr<const RunSnapshot> snapshot = run.snapshot();
+    return json{{"breakpoints", list},
+                {"hit", snapshot && snapshot->breakpoint_hit
+                            ? breakpointHitJson(*snapshot->breakpoint_hit)
+                            : json()}};
+  };
+  server.Get(R"(/api/runs/([^/]+)/breakpoints)",
+             guarded([&manager, breakpointsJson](const httplib::Request& req,
+                                                 httplib::Response& res) {
+               std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+               sendJson(res, breakpointsJson(*live_run->run));
+             }));
+  // {"node": "<uid, path, name or type>"}: every node it names gets a breakpoint.
+  server.Post(R"(/api/runs/([^/]+)/breakpoints)",
+              guarded([&manager, breakpointsJson](const httplib::Request& req,
+                                                  httplib::Response& res) {
+                std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+                const json body = parseBodyObject(req.body, {"node"});
+                const std::optional<std::string> node = stringField(body, "node");
+                if (!node || node->empty()) {
+                  throw ApiError(400, "missing_field",
+                                 "'node' (a uid, path, name or type) is required", "node");
+                }
+                requireActive(*live_run, "set a breakpoint on");
+                json out = breakpointsJson(*live_run->run);
+                out["added"] = json::array();
+                for (const BreakpointNode& added : live_run->run->addBreakpoint(*node)) {
+                  out["added"].push_back(breakpointNodeJson(added));
+                }
+                out["breakpoints"] = breakpointsJson(*live_run->run)["breakpoints"];
+                sendJson(res, out, 201);
+              }));
+  // DELETE .../breakpoints/all, or /<uid, name or type> (a path has slashes: use its uid).
+  server.Delete(R"(/api/runs/([^/]+)/breakpoints/([^/]+))",
+                guarded([&manager, breakpointsJson](const httplib::Request& req,
+                                                    httplib::Response& res) {
+                  std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+                  const std::string node = req.matches[2];  // httplib has decoded the path
+                  if (node == "all") {
+                    live_run->run->clearBreakpoints();
+                  } else if (live_run->run->removeBreakpoint(node) == 0) {
+                    throw ApiError(404, "no_breakpoint", "no breakpoint is set on '" + node + "'",
+                                   req.path);
+                  }
+                  sendJson(res, breakpointsJson(*live_run->run));
+                }));
+  server.Get(R"(/api/runs/([^/]+)/tree/xml)",
+             guarded([&manager](const httplib::Request& req, httplib::Response& res) {
+               std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+               res.set_header("Cache-Control", "no-store");
+               res.set_content(live_run->run->treeXml(), "application/xml");
+             }));
+  server.Get(R"(/api/runs/([^/]+)/tree/nodes/([^/]+))",
+             guarded([&manager](const httplib::Request& req, httplib::Response& res) {
+               std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+               const std::string text = req.matches[2];
+               if (text.empty() || text.size() > 5 ||
+                   text.find_first_not_of("0123456789") != std::string::npos) {
+                 throw ApiError(400, "wrong_type", "a node is named by its uid (an integer)",
+                                req.path);
+               }
+               sendJson(res, nodeDetailsJson(live_run->run->nodeDetails(std::stoi(text))));
+             }));
+  // A new tree: the XML as the body (application/xml, text/xml or text/plain) or {"xml": ...}.
+  server.Post(
+      R"(/api/runs/([^/]+)/tree)",
+      guarded([&manager](const httplib::Request& req, httplib::Response& res) {
+        std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+        std::string xml = req.body;
+        if (req.get_header_value("Content-Type").starts_with("application/json")) {
+          const json body = parseBodyObject(req.body, {"xml"});
+          xml = stringField(body, "xml").value_or("");
+        }
+        if (xml.find_first_not_of(" \t\r\n") == std::string::npos) {
+          throw ApiError(400, "missing_field", "the body holds no tree XML", "xml");
+        }
+        requireActive(*live_run, "reload the tree of");
+        try {
+          const int version = live_run->run->reloadTree(xml);
+          const bool active = live_run->run->treeVersions().back().version == version;
+          sendJson(res,
+                   {{"version", version},
+                    {"status", active ? "active" : "pending"},
+                    {"takes_over", active ? "now (the run had not ticked its tree yet)"
+                                          : "at the next part placed or given up"}},
+                   202);
+        } catch (const bt::BtError& error) {
+          // Every problem with its line, so that an editor can point at them.
+          json problems = json::array();
+          for (const bt::Diagnostic& problem : error.diagnostics()) {
+            problems.push_back(
+                {{"line", problem.line}, {"node", problem.node}, {"message", problem.message}});
+          }
+          const int line = error.diagnostics().empty() ? 0 : error.diagnostics().front().line;
+          json body = errorJson("bad_tree", std::string("the tree was not loaded: ") + error.what(),
+                                line > 0 ? "line " + std::to_string(line) : "xml");
+          body["error"]["diagnostics"] = problems;
+          sendJson(res, body, 422);
+        }
+      }));
+}
+
 void registerApiRoutes(httplib::Server& server, ApiContext& context) {
   RunManager& manager = context.manager;
   ApiContext* ctx = &context;
@@ -348,6 +458,24 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                               {"service", "evbsort"},
                               {"active_runs", live},
                               {"store", ctx->manager.store().path()}});
+             }));
+
+  // The grouped statistics of `evbsort report` over every ended trial of the server's store.
+  server.Get("/api/report", guarded([ctx](const httplib::Request& req, httplib::Response& res) {
+               const std::vector<std::string> by = splitGroupFields(
+                   req.has_param("by") ? req.get_param_value("by") : "scenario,operator");
+               std::vector<GroupStatistics> groups;
+               try {
+                 groups = trialStatistics(ctx->manager.store(), by);
+               } catch (const std::invalid_argument& error) {
+                 throw ApiError(400, "invalid_value", error.what(), "?by");
+               }
+               int trials = 0;
+               for (const GroupStatistics& g : groups) trials += g.trials;
+               sendJson(res, {{"by", by},
+                              {"fields", groupFields()},
+                              {"trials", trials},
+                              {"groups", groupStatisticsJson(groups)}});
              }));
 
   server.Get("/api/scenarios", guarded([ctx](const httplib::Request&, httplib::Response& res) {
@@ -396,6 +524,17 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
              guarded([&manager](const httplib::Request& req, httplib::Response& res) {
                sendJson(res, runJson(manager, req.matches[1]));
              }));
+
+  server.Post(R"(/api/runs/([^/]+)/step)",
+              guarded([&manager](const httplib::Request& req, httplib::Response& res) {
+                const std::string id = req.matches[1];
+                std::shared_ptr<LiveRun> live_run = requireLive(manager, id);
+                parseBodyObject(req.body, {}, true);
+                requireActive(*live_run, "step");
+                // It pauses again at the next node that starts, which may take any time.
+                live_run->run->step();
+                sendJson(res, runJson(manager, id));
+              }));
 
   server.Post(R"(/api/runs/([^/]+)/(pause|resume|stop))",
               guarded([&manager](const httplib::Request& req, httplib::Response& res) {
@@ -502,6 +641,7 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
                std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
                sendJson(res, treeJson(*requireSnapshot(*live_run)));
              }));
+  registerTreeDebugRoutes(server, manager);
 
   server.Get(
       R"(/api/runs/([^/]+)/events)",
@@ -711,12 +851,15 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
   // Anything else under /api: 405 (with the methods the path has) when the path exists with
   // another method, else 404.
   static const std::vector<std::pair<std::regex, const char*>> kKnownPaths = {
-      {std::regex(R"(/api/(health|scenarios|openapi\.json))"), "GET"},
+      {std::regex(R"(/api/(health|scenarios|openapi\.json|report))"), "GET"},
       {std::regex(R"(/api/runs)"), "GET, POST"},
       {std::regex(R"(/api/runs/[^/]+)"), "GET"},
-      {std::regex(R"(/api/runs/[^/]+/(pause|resume|stop|operator/(points|accept|auto)))"), "POST"},
-      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|scene|state|tree|)"
-                  R"(events|operator|operator/(picture\.png|overlay\.png)))"),
+      {std::regex(R"(/api/runs/[^/]+/(pause|resume|stop|step|operator/(points|accept|auto)))"),
+       "POST"},
+      {std::regex(R"(/api/runs/[^/]+/(tree|breakpoints))"), "GET, POST"},
+      {std::regex(R"(/api/runs/[^/]+/breakpoints/[^/]+)"), "DELETE"},
+      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|scene|state|)"
+                  R"(tree/xml|tree/nodes/[^/]+|events|operator|operator/(picture\.png|overlay\.png)))"),
        "GET"}};
   const Handler fallback = [](const httplib::Request& req, httplib::Response& res) {
     for (const auto& [known, allow] : kKnownPaths) {

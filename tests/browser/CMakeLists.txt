@@ -32,3 +32,14 @@ if(TARGET evbsort)
   set_tests_properties(browser.assist_run_goes_on_accepts PROPERTIES LABELS browser TIMEOUT 300
                        RUN_SERIAL TRUE)
 endif()
+# The tree view: a breakpoint by name pauses the run, Resume goes on; a broken tree is refused
+# with its line, a reloaded collection order is followed by the next part.
+if(TARGET evbsort)
+  add_test(NAME browser.tree_breakpoint_and_reload
+    COMMAND ${EVB_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/tree_debug_test.mjs
+            --evbsort $<TARGET_FILE:evbsort> --root ${CMAKE_SOURCE_DIR}
+            --out ${CMAKE_BINARY_DIR}/browser-artifacts --timeout-s 240
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(browser.tree_breakpoint_and_reload PROPERTIES LABELS browser TIMEOUT 300
+                       RUN_SERIAL TRUE)
+endif()

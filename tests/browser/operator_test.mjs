@@ -225,6 +225,21 @@ try {
   const rows = await page.$$eval('#results-table tbody tr', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
   log('results table:', JSON.stringify(rows));
   check(rows.length >= 2, 'the results table has class rows and a total');
+  // Compare runs: the store's one ended trial, grouped by scenario, operator and tree, with the
+  // figures and the Wilson interval GET /api/report gives.
+  const group = 'operator=web scenario=mini tree=default';
+  await page.waitForFunction((g) => [...document.querySelectorAll('#compare-table tr.group-row')]
+    .some((tr) => tr.dataset.group === g), group, {timeout: 15000})
+    .catch(() => check(false, `the compare table has no group row '${group}'`));
+  const groups = await page.$$eval('#compare-table tr.group-row', (trs) => trs.map((tr) => [...tr.children].map((td) => td.textContent)));
+  log('compare table:', JSON.stringify(groups));
+  const answer = (await api('/api/report?by=scenario,operator,tree')).body;
+  const figures = answer && answer.groups && answer.groups[0];
+  check(groups.length === 1 && figures && groups[0][1] === '1' &&
+        groups[0][3] === `${figures.placed}/${figures.total}`, 'the compare table shows the one trial of the run');
+  check(figures && groups.length === 1 &&
+        groups[0][5].startsWith(`${(100 * figures.success_ci95[0]).toFixed(1)} – ${(100 * figures.success_ci95[1]).toFixed(1)} %`),
+        `the compare table's interval is the API's: ${groups[0] && groups[0][5]}`);
   await page.screenshot({path: join(out, `${String(++shots + 1).padStart(2, '0')}-finished.png`), fullPage: true});
   log(`accepted ${accepted}, rejected ${rejected}; screenshots in ${out}`);
   exitCode = failures.length === 0 ? 0 : 1;

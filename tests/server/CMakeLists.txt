@@ -4,7 +4,7 @@ evb_add_test_suite(evb_store_tests unit
   SOURCES results_store_test.cpp store_merge_test.cpp
   LIBS evb_store nlohmann_json::nlohmann_json)
 evb_add_test_suite(evb_server_api_tests unit
-  SOURCES http_api_test.cpp
+  SOURCES http_api_test.cpp http_report_test.cpp
   LIBS evb_server nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 evb_add_test_suite(evb_server_run_tests e2e TIMEOUT 300
   SOURCES http_run_test.cpp
@@ -27,5 +27,6 @@ evb_add_test_suite(evb_server_scene_tests unit
   SOURCES scene_view_test.cpp
   LIBS evb_server nlohmann_json::nlohmann_json)
 evb_add_test_suite(evb_server_arm_state_tests e2e TIMEOUT 300
-  SOURCES run_arm_state_test.cpp
-  LIBS evb_server nlohmann_json::nlohmann_json)
+  SOURCES run_arm_state_test.cpp run_debug_test.cpp
+  LIBS evb_server nlohmann_json::nlohmann_json PkgConfig::ZMQ)
+target_include_directories(evb_server_arm_state_tests SYSTEM PRIVATE ${CPPZMQ_INCLUDE_DIR})

@@ -49,6 +49,10 @@ TEST(HttpApi, OpenApiDescribesEveryEndpoint) {
                            "/api/runs/{id}/pause",
                            "/api/runs/{id}/resume",
                            "/api/runs/{id}/stop",
+                           "/api/runs/{id}/step",
+                           "/api/runs/{id}/breakpoints",
+                           "/api/runs/{id}/breakpoints/{node}",
+                           "/api/runs/{id}/tree/nodes/{uid}",
                            "/api/runs/{id}/report",
                            "/api/runs/{id}/camera.png",
                            "/api/runs/{id}/depth.png",
@@ -115,6 +119,77 @@ TEST(HttpApi, UnknownRunIdsAre404OnEveryRunEndpoint) {
     EXPECT_EQ(result->status, 404) << suffix;
     EXPECT_EQ(errorOf(result)["code"], "unknown_run") << suffix;
   }
+}
+
+// The tree's debugging endpoints refuse what names nothing or does not parse, and leave the run
+// as it was: a breakpoint on an unknown node is 404, a broken tree 422 with its line.
+TEST(HttpApi, BreakpointsAndTreeReloadsRefuseBadInput) {
+  TestServer server;
+  httplib::Client client = server.client();
+  httplib::Result created = client.Post(
+      "/api/runs", R"({"scenario":"mini","seed":1,"operator":"none","realtime_factor":0.05})",
+      "application/json");
+  ASSERT_TRUE(created);
+  ASSERT_EQ(created->status, 201) << created->body;
+  const std::string run = "/api/runs/" + bodyOf(created)["id"].get<std::string>();
+
+  httplib::Result result = client.Post(run + "/breakpoints", R"({"node":"NoSuchNode"})",
+                                       "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 404);
+  EXPECT_EQ(errorOf(result)["code"], "unknown_node");
+  result = client.Post(run + "/breakpoints", "{}", "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  EXPECT_EQ(errorOf(result)["where"], "node");
+  result = client.Delete(run + "/breakpoints/NoSuchNode");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 404);
+  result = client.Get(run + "/tree/nodes/abc");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  result = client.Get(run + "/tree/nodes/9999");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 404);
+
+  // A breakpoint on every Grasp is listed with its nodes.
+  result = client.Post(run + "/breakpoints", R"({"node":"Grasp"})", "application/json");
+  ASSERT_TRUE(result);
+  ASSERT_EQ(result->status, 201) << result->body;
+  EXPECT_EQ(bodyOf(result)["added"].size(), 4u);
+  result = client.Get(run + "/breakpoints");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(bodyOf(result)["breakpoints"].size(), 4u);
+
+  // Line 3 opens a Sequence that is never closed.
+  const std::string broken =
+      "<root BTCPP_format=\"4\">\n  <BehaviorTree ID=\"Main\">\n    <Sequence>\n"
+      "  </BehaviorTree>\n</root>\n";
+  result = client.Post(run + "/tree", broken, "application/xml");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 422);
+  const json error = errorOf(result);
+  EXPECT_EQ(error["code"], "bad_tree");
+  EXPECT_EQ(error["where"].get<std::string>().rfind("line ", 0), 0u) << error.dump();
+  ASSERT_TRUE(error["diagnostics"].is_array() && !error["diagnostics"].empty()) << error.dump();
+  EXPECT_GT(error["diagnostics"][0]["line"].get<int>(), 0);
+  // An unknown node type names its line too.
+  result = client.Post(run + "/tree",
+                       json{{"xml", "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n"
+                                    "  <NoSuchAction/>\n</BehaviorTree>\n</root>"}}
+                           .dump(),
+                       "application/json");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 422);
+  EXPECT_EQ(errorOf(result)["where"], "line 3") << result->body;
+  result = client.Post(run + "/tree", "  \n", "application/xml");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(result->status, 400);
+  result = client.Get(run + "/tree");
+  ASSERT_TRUE(result);
+  EXPECT_EQ(bodyOf(result)["version"], 1);
+  EXPECT_TRUE(bodyOf(result)["version_pending"].is_null());
+  client.Post(run + "/stop", "{}", "application/json");
 }
 
 struct BadBody {
