@@ -42,7 +42,12 @@ inline std::string tempPath(const std::string& name) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / ("evb_server_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
-  return (dir / (name + "_" + std::to_string(++counter) + ".db")).string();
+  const std::filesystem::path path = dir / (name + "_" + std::to_string(++counter) + ".db");
+  // A store left by an earlier test process that had the same pid must not leak its runs in.
+  for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
+    std::filesystem::remove(path.string() + suffix);
+  }
+  return path.string();
 }
 
 /// One server with its store and manager; restartable on the same store file.
