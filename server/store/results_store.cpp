@@ -2,9 +2,12 @@
 // summary.
 #include "server/store/results_store.h"
 
+#include <signal.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +15,8 @@
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <random>
+#include <set>
 
 namespace evb::server {
 namespace {
@@ -69,7 +74,48 @@ CREATE TABLE IF NOT EXISTS events (
   json TEXT NOT NULL,
   PRIMARY KEY (run_id, seq)
 ) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS run_owners (
+  run_id INTEGER PRIMARY KEY REFERENCES runs(id) ON DELETE CASCADE,
+  host TEXT NOT NULL,
+  pid INTEGER NOT NULL,
+  session TEXT NOT NULL
+);
 )sql";
+
+// The stores open in this process, by session: a run begun through one of them is live while it
+// is open (a second store object on the same file, or a restarted server in the same process,
+// sees that run's owner gone once the first one closes).
+std::mutex live_sessions_mutex;
+std::set<std::string>& liveSessions() {
+  static std::set<std::string> sessions;
+  return sessions;
+}
+
+std::string newSession() {
+  std::random_device device;
+  char text[17];
+  std::snprintf(text, sizeof(text), "%08x%08x", device(), device());
+  return text;
+}
+
+std::string hostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof(name) - 1) != 0) return "";
+  return name;
+}
+
+// Whether the process that began a run still holds it: on this host, the process is alive (and,
+// for this process, the store it began the run with is still open). A run of another host cannot
+// be checked from here and counts as live.
+bool ownerAlive(const std::string& host, std::int64_t pid, const std::string& session) {
+  if (host != hostName()) return true;
+  if (pid == static_cast<std::int64_t>(getpid())) {
+    std::lock_guard lock(live_sessions_mutex);
+    return liveSessions().contains(session);
+  }
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
 
 std::string nowIso() {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -100,6 +146,7 @@ struct ResultsStore::Impl {
   mutable std::mutex mutex;
   int schema_version = kStoreSchemaVersion;
   bool scratch = false;  // StoreAccess::kScratch: journal in memory
+  std::string session;   // this store object's, for the runs it begins (run_owners)
   // The columns read for a run and a part: a read-only store of an older version lacks some,
   // which then read as empty.
   std::string run_columns;
@@ -260,6 +307,30 @@ struct ResultsStore::Impl {
     }
   }
 
+  // Runs recorded as going on whose process is gone (killed, crashed) are interrupted; those of
+  // a process still running (another `evbsort run`, a server) keep their status. Runs of builds
+  // that recorded no owner count as gone.
+  void markInterrupted() {
+    std::vector<std::int64_t> gone;
+    {
+      Statement s(this,
+                  "SELECT r.id, o.host, o.pid, o.session FROM runs r LEFT JOIN run_owners o ON "
+                  "o.run_id = r.id WHERE r.status IN ('created', 'running', 'paused')");
+      while (s.step()) {
+        const bool owned = sqlite3_column_type(s.stmt, 1) != SQLITE_NULL;
+        if (!owned || !ownerAlive(s.text(1), s.integer(2), s.text(3))) gone.push_back(s.integer(0));
+      }
+    }
+    for (const std::int64_t id : gone) {
+      Statement update(this, "UPDATE runs SET status = 'interrupted' WHERE id = ?");
+      update.bind(1, id);
+      update.run();
+      Statement forget(this, "DELETE FROM run_owners WHERE run_id = ?");
+      forget.bind(1, id);
+      forget.run();
+    }
+  }
+
   // Brings a store of an older build to this build's tables (its rows stay as they are).
   void upgradeSchema() {
     addMissingPartColumns();
@@ -325,9 +396,12 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
     impl_->exec(kSchema);
     impl_->upgradeSchema();
     impl_->chooseColumns();
-    impl_->exec(
-        "UPDATE runs SET status = 'interrupted' WHERE status IN ('created', 'running', "
-        "'paused')");
+    impl_->session = newSession();
+    {
+      std::lock_guard lock(live_sessions_mutex);
+      liveSessions().insert(impl_->session);
+    }
+    impl_->markInterrupted();
   } catch (...) {
     sqlite3_close(impl_->db);
     impl_->db = nullptr;
@@ -336,6 +410,10 @@ ResultsStore::ResultsStore(const std::string& path, StoreAccess access)
 }
 
 ResultsStore::~ResultsStore() {
+  if (impl_ && !impl_->session.empty()) {
+    std::lock_guard lock(live_sessions_mutex);
+    liveSessions().erase(impl_->session);
+  }
   if (impl_ && impl_->db != nullptr) sqlite3_close(impl_->db);
 }
 
@@ -353,7 +431,15 @@ std::string ResultsStore::beginRun(const RunRecord& record) {
   s.bind(4, record.realtime_factor).bind(5, record.operator_fault_probability);
   s.bind(6, record.source).bind(7, nowIso()).bind(8, record.tree);
   s.run();
-  return std::to_string(sqlite3_last_insert_rowid(impl_->db));
+  const std::int64_t id = sqlite3_last_insert_rowid(impl_->db);
+  // Who runs it: another process opening the store leaves it alone while this one lives.
+  Impl::Statement owner(impl_.get(),
+                        "INSERT OR REPLACE INTO run_owners (run_id, host, pid, session) VALUES "
+                        "(?, ?, ?, ?)");
+  owner.bind(1, id).bind(2, hostName()).bind(3, static_cast<std::int64_t>(getpid()));
+  owner.bind(4, impl_->session);
+  owner.run();
+  return std::to_string(id);
 }
 
 void ResultsStore::updateProgress(const std::string& run_id, const std::string& status,
@@ -441,6 +527,9 @@ void ResultsStore::finishRun(const std::string& run_id, const std::string& statu
                     "= ?");
   s.bind(1, status).bind(2, report_json).bind(3, failure).bind(4, nowIso()).bind(5, *id);
   s.run();
+  Impl::Statement forget(impl_.get(), "DELETE FROM run_owners WHERE run_id = ?");
+  forget.bind(1, *id);
+  forget.run();
 }
 
 void ResultsStore::copyTrials(const ResultsStore& source, const std::string& source_run_id,

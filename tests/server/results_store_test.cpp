@@ -97,6 +97,64 @@ TEST(ResultsStore, RunsLeftRunningByAnEarlierProcessReadAsInterrupted) {
   EXPECT_FALSE(store.run("-1"));
 }
 
+// Opening a store (`evbsort runs list` while a server runs) must not mark the runs of a process
+// that is still running: only runs whose process is gone are interrupted.
+TEST(ResultsStore, RunsOfALiveProcessKeepTheirStatusWhenAnotherOpensTheStore) {
+  const std::string path = freshDb("live");
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(ready[0]);
+    ResultsStore store(path);
+    const std::string id = store.beginRun(record("case_a", 1));
+    store.updateProgress(id, "running", 10.0, 1.0, 0, 23);
+    const char byte = 1;
+    if (write(ready[1], &byte, 1) != 1) _exit(1);
+    for (;;) pause();  // until the test kills it
+  }
+  close(ready[1]);
+  char byte = 0;
+  ASSERT_EQ(read(ready[0], &byte, 1), 1);
+  close(ready[0]);
+  {
+    ResultsStore reader(path);
+    EXPECT_EQ(reader.run("1")->status, "running") << "its process is alive";
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ResultsStore after(path);
+  EXPECT_EQ(after.run("1")->status, "interrupted") << "its process is gone";
+}
+
+TEST(ResultsStore, ARunIsLiveWhileTheStoreThatBeganItIsOpenInThisProcess) {
+  const std::string path = freshDb("same_process");
+  auto writer = std::make_unique<ResultsStore>(path);
+  const std::string id = writer->beginRun(record("mini", 1));
+  writer->updateProgress(id, "running", 1.0, 1.0, 0, 4);
+  EXPECT_EQ(ResultsStore(path).run(id)->status, "running");
+  writer.reset();
+  EXPECT_EQ(ResultsStore(path).run(id)->status, "interrupted");
+}
+
+TEST(ResultsStore, ARunningRunWithNoOwnerRecordedReadsAsInterrupted) {
+  // As an older build left it: a running row and no owner.
+  const std::string path = freshDb("no_owner");
+  { ResultsStore create(path); }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "INSERT INTO runs (scenario, seeds, operator, realtime_factor, "
+                         "operator_faults, source, status, created_at) VALUES ('mini', '[1]', "
+                         "'sim', 0, 0, 'run', 'running', '2026-01-01T00:00:00Z')",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  EXPECT_EQ(ResultsStore(path).run("1")->status, "interrupted");
+}
+
 TEST(ResultsStore, AKilledWriterLosesNothingItCommitted) {
   const std::string path = freshDb("killed");
   const pid_t child = fork();
