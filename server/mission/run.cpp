@@ -229,8 +229,9 @@ struct Run::Impl : bt::StatusObserver {
       }
       blackboard->set("n_" + name, bt::Any(std::max(0, count - robot->partsDone(part_class))));
     }
-    bt::Tree old_tree = std::move(tree);
+    // The old factory outlives the old tree built from it (locals end in reverse order).
     std::unique_ptr<bt::Factory> old_factory = std::move(factory);
+    bt::Tree old_tree = std::move(tree);
     tree = std::move(next->tree);
     factory = std::move(next->factory);
     tree.setTime(world->time());
