@@ -113,7 +113,10 @@ std::vector<PoolRunOutcome> runTrialPool(std::vector<PoolRun>& runs, const PoolO
   auto startTrial = [&](std::size_t r, int index) {
     PoolRun& run = runs[r];
     RunState& state = states[r];
-    const RunConfig& config = run.trials[static_cast<std::size_t>(index)];
+    RunConfig config = run.trials[static_cast<std::size_t>(index)];
+    // Trials side by side each render on one thread: the cores go to the trials (the frames,
+    // and so the report, are the same).
+    if (options.jobs > 1 && config.render_threads == 0) config.render_threads = 1;
     ActiveTrial trial;
     trial.run = r;
     trial.index = index;

@@ -79,6 +79,7 @@ struct Run::Impl : bt::StatusObserver {
     trial_options.person.answers_requests = config.operator_mode == OperatorMode::kSim;
     trial_options.robot.operator_mode = config.operator_mode;
     trial_options.person.fault_probability = config.operator_fault_probability;
+    trial_options.render_threads = config.render_threads;
     trial = std::make_unique<mission::SimulatedTrial>(trial_options);
     world = &trial->world();
     robot = &trial->robot();

@@ -38,6 +38,7 @@ struct RunConfig {
   std::string tree_file;  // a BT XML to run instead of the scenario's tree (a tree variant)
   // Reload the tree when its file changes (`evbsort run --watch-tree`), as a posted tree is.
   bool watch_tree = false;
+  int render_threads = 0;  // threads per camera frame (0: all); see SimulatedTrialOptions
 };
 
 enum class RunStatus { kCreated, kRunning, kPaused, kFinished, kStopped, kFailed };

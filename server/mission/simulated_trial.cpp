@@ -48,6 +48,7 @@ SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
   sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
   sensor_options.seed = seeds_.seed(SeedStream::kSensors);
   sensor_options.camera.lighting = world_->scenario().lighting;
+  sensor_options.camera.threads = options.render_threads;
   sensors_ = std::make_unique<sim::Sensors>(sensor_options);
   io_ = std::make_unique<SimRobotIo>(*world_, *sensors_);
   ledger_ = PartLedger(partIdentifier(*world_));

@@ -27,6 +27,9 @@ struct SimulatedTrialOptions {
   std::uint64_t seed = 1;
   SimulatedOperatorOptions person;  // answers_requests false: a person answers through the API
   KmrRobotOptions robot;            // models_dir defaults to <source_root>/assets/models
+  // Threads rendering each camera frame (0: every hardware thread). Trials run side by side use
+  // 1, so that the cores go to the trials. The frames are the same either way.
+  int render_threads = 0;
 };
 
 /// Owns every piece of a simulated trial; step() advances them by one control tick in the
