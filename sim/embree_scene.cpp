@@ -98,7 +98,11 @@ LinearRgb toLinear(const Rgb& srgb) {
 }
 
 EmbreeScene::EmbreeScene(bool context_filter) {
-  device_ = rtcNewDevice(nullptr);
+  // One build thread: the builds that recur are the top-level scenes' commits on every sync (a few
+  // dozen instances, microseconds), and Embree's own TBB workers left spinning after each commit
+  // took the cores from the camera's render threads (0.5 ms less CPU per synced frame,
+  // docs/benchmarks.md). The static scene's one-off build gets slower.
+  device_ = rtcNewDevice("threads=1");
   if (device_ == nullptr) {
     throw std::runtime_error("embree: rtcNewDevice failed (error " +
                              std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
