@@ -342,51 +342,50 @@ void registerTreeDebugRoutes(httplib::Server& server, RunManager& manager) {
     json list = json::array();
     for (const BreakpointNode& node : run.breakpoints()) list.push_back(breakpointNodeJson(node));
     std::shared_ptr<const RunSnapshot> snapshot = run.snapshot();
-    return json{{"breakpoints", list},
-                {"hit", snapshot && snapshot->breakpoint_hit
-                            ? breakpointHitJson(*snapshot->breakpoint_hit)
-                            : json()}};
+    return json{
+        {"breakpoints", list},
+        {"hit", snapshot && snapshot->breakpoint_hit ? breakpointHitJson(*snapshot->breakpoint_hit)
+                                                     : json()}};
   };
-  server.Get(R"(/api/runs/([^/]+)/breakpoints)",
-             guarded([&manager, breakpointsJson](const httplib::Request& req,
-                                                 httplib::Response& res) {
-               std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
-               sendJson(res, breakpointsJson(*live_run->run));
-             }));
+  server.Get(
+      R"(/api/runs/([^/]+)/breakpoints)",
+      guarded([&manager, breakpointsJson](const httplib::Request& req, httplib::Response& res) {
+        std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+        sendJson(res, breakpointsJson(*live_run->run));
+      }));
   // {"node": "<uid, path, name or type>"}: every node it names gets a breakpoint.
-  server.Post(R"(/api/runs/([^/]+)/breakpoints)",
-              guarded([&manager, breakpointsJson](const httplib::Request& req,
-                                                  httplib::Response& res) {
-                std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
-                const json body = parseBodyObject(req.body, {"node"});
-                const std::optional<std::string> node = stringField(body, "node");
-                if (!node || node->empty()) {
-                  throw ApiError(400, "missing_field",
-                                 "'node' (a uid, path, name or type) is required", "node");
-                }
-                requireActive(*live_run, "set a breakpoint on");
-                json out = breakpointsJson(*live_run->run);
-                out["added"] = json::array();
-                for (const BreakpointNode& added : live_run->run->addBreakpoint(*node)) {
-                  out["added"].push_back(breakpointNodeJson(added));
-                }
-                out["breakpoints"] = breakpointsJson(*live_run->run)["breakpoints"];
-                sendJson(res, out, 201);
-              }));
+  server.Post(
+      R"(/api/runs/([^/]+)/breakpoints)",
+      guarded([&manager, breakpointsJson](const httplib::Request& req, httplib::Response& res) {
+        std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+        const json body = parseBodyObject(req.body, {"node"});
+        const std::optional<std::string> node = stringField(body, "node");
+        if (!node || node->empty()) {
+          throw ApiError(400, "missing_field", "'node' (a uid, path, name or type) is required",
+                         "node");
+        }
+        requireActive(*live_run, "set a breakpoint on");
+        json out = breakpointsJson(*live_run->run);
+        out["added"] = json::array();
+        for (const BreakpointNode& added : live_run->run->addBreakpoint(*node)) {
+          out["added"].push_back(breakpointNodeJson(added));
+        }
+        out["breakpoints"] = breakpointsJson(*live_run->run)["breakpoints"];
+        sendJson(res, out, 201);
+      }));
   // DELETE .../breakpoints/all, or /<uid, name or type> (a path has slashes: use its uid).
-  server.Delete(R"(/api/runs/([^/]+)/breakpoints/([^/]+))",
-                guarded([&manager, breakpointsJson](const httplib::Request& req,
-                                                    httplib::Response& res) {
-                  std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
-                  const std::string node = req.matches[2];  // httplib has decoded the path
-                  if (node == "all") {
-                    live_run->run->clearBreakpoints();
-                  } else if (live_run->run->removeBreakpoint(node) == 0) {
-                    throw ApiError(404, "no_breakpoint", "no breakpoint is set on '" + node + "'",
-                                   req.path);
-                  }
-                  sendJson(res, breakpointsJson(*live_run->run));
-                }));
+  server.Delete(
+      R"(/api/runs/([^/]+)/breakpoints/([^/]+))",
+      guarded([&manager, breakpointsJson](const httplib::Request& req, httplib::Response& res) {
+        std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
+        const std::string node = req.matches[2];  // httplib has decoded the path
+        if (node == "all") {
+          live_run->run->clearBreakpoints();
+        } else if (live_run->run->removeBreakpoint(node) == 0) {
+          throw ApiError(404, "no_breakpoint", "no breakpoint is set on '" + node + "'", req.path);
+        }
+        sendJson(res, breakpointsJson(*live_run->run));
+      }));
   server.Get(R"(/api/runs/([^/]+)/tree/xml)",
              guarded([&manager](const httplib::Request& req, httplib::Response& res) {
                std::shared_ptr<LiveRun> live_run = requireLive(manager, req.matches[1]);
@@ -858,8 +857,9 @@ void registerApiRoutes(httplib::Server& server, ApiContext& context) {
        "POST"},
       {std::regex(R"(/api/runs/[^/]+/(tree|breakpoints))"), "GET, POST"},
       {std::regex(R"(/api/runs/[^/]+/breakpoints/[^/]+)"), "DELETE"},
-      {std::regex(R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|scene|state|)"
-                  R"(tree/xml|tree/nodes/[^/]+|events|operator|operator/(picture\.png|overlay\.png)))"),
+      {std::regex(
+           R"(/api/runs/[^/]+/(report|camera\.png|depth\.png|map\.png|map|scene|state|)"
+           R"(tree/xml|tree/nodes/[^/]+|events|operator|operator/(picture\.png|overlay\.png)))"),
        "GET"}};
   const Handler fallback = [](const httplib::Request& req, httplib::Response& res) {
     for (const auto& [known, allow] : kKnownPaths) {

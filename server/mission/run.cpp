@@ -258,6 +258,13 @@ struct Run::Impl : bt::StatusObserver {
     if (!time || time == watched_mtime) return;
     watched_mtime = time;
     try {
+      // The same guard as the factory's reads: an edit may leave something else at the path.
+      std::error_code error;
+      if (!std::filesystem::is_regular_file(tree_file, error) ||
+          std::filesystem::file_size(tree_file, error) > bt::Factory::kMaxFileBytes) {
+        throw bt::BtError(tree_file + ": not a regular file of at most " +
+                          std::to_string(bt::Factory::kMaxFileBytes) + " bytes");
+      }
       prepareTree(readText(tree_file), "watched file");
       spdlog::info("run {}: {} changed: it takes over at the next part", id, tree_file);
     } catch (const std::exception& error) {

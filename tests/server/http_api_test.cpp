@@ -133,8 +133,8 @@ TEST(HttpApi, BreakpointsAndTreeReloadsRefuseBadInput) {
   ASSERT_EQ(created->status, 201) << created->body;
   const std::string run = "/api/runs/" + bodyOf(created)["id"].get<std::string>();
 
-  httplib::Result result = client.Post(run + "/breakpoints", R"({"node":"NoSuchNode"})",
-                                       "application/json");
+  httplib::Result result =
+      client.Post(run + "/breakpoints", R"({"node":"NoSuchNode"})", "application/json");
   ASSERT_TRUE(result);
   EXPECT_EQ(result->status, 404);
   EXPECT_EQ(errorOf(result)["code"], "unknown_node");
@@ -175,8 +175,9 @@ TEST(HttpApi, BreakpointsAndTreeReloadsRefuseBadInput) {
   EXPECT_GT(error["diagnostics"][0]["line"].get<int>(), 0);
   // An unknown node type names its line too.
   result = client.Post(run + "/tree",
-                       json{{"xml", "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n"
-                                    "  <NoSuchAction/>\n</BehaviorTree>\n</root>"}}
+                       json{{"xml",
+                             "<root BTCPP_format=\"4\">\n<BehaviorTree ID=\"Main\">\n"
+                             "  <NoSuchAction/>\n</BehaviorTree>\n</root>"}}
                            .dump(),
                        "application/json");
   ASSERT_TRUE(result);

@@ -59,12 +59,18 @@ std::string reversedOrderTree(const std::string& xml) {
   return xml.substr(0, at) + reversed + xml.substr(at + joined.size());
 }
 
-TEST(RunDebug, BreakpointStepAndReloadOfTheCollectionOrder) {
+// A `mini` run of seed 1, the robot alone.
+RunConfig miniRobotAlone() {
   RunConfig config;
   config.scenario = "mini";
   config.seed = 1;
   config.operator_mode = OperatorMode::kNone;
   config.source_root = sourceRoot();
+  return config;
+}
+
+TEST(RunDebug, BreakpointStepAndReloadOfTheCollectionOrder) {
+  RunConfig config = miniRobotAlone();
   server::Run run("debug", config);
   const std::string shipped = readFile(sourceRoot() + "/assets/trees/sort_battery.xml");
   const std::string reversed = reversedOrderTree(shipped);
@@ -171,11 +177,7 @@ TEST(RunDebug, BreakpointStepAndReloadOfTheCollectionOrder) {
 // Groot2 sets a breakpoint hook on the first Grasp of a live run: the run pauses there as with
 // its own breakpoints, Groot2 hears of it on the PUB socket, and its unlock resumes the run.
 TEST(RunDebug, AGroot2BreakpointHookPausesTheRunAndItsUnlockResumesIt) {
-  RunConfig config;
-  config.scenario = "mini";
-  config.seed = 1;
-  config.operator_mode = OperatorMode::kNone;
-  config.source_root = sourceRoot();
+  RunConfig config = miniRobotAlone();
   std::unique_ptr<server::Run> run;
   for (int attempt = 0; attempt < 50 && !run; ++attempt) {
     config.groot2_port = 24000 + 2 * ((getpid() * 11 + attempt * 97) % 8000);
