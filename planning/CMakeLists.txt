@@ -13,6 +13,7 @@ target_sources(evb_planning PRIVATE
   trajectory_timing.cpp
   grasp_planner.cpp
   place_planner.cpp
+  cell_poses.cpp
 )
 
 # Navigation (occupancy map, costmap, A*, elastic band, path tracker, AMCL, navigator).

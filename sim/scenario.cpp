@@ -169,6 +169,31 @@ std::optional<Pose2> Scenario::basePose(const std::string& id) const {
   return std::nullopt;
 }
 
+std::string Scenario::baseFootprintProblem(const Pose2& pose,
+                                           const Eigen::Vector2d& footprint_m) const {
+  const Rect2 workspace{0.5 * (workspace_min_m + workspace_max_m),
+                        0.5 * (workspace_max_m - workspace_min_m), 0.0};
+  const Rect2 fp = baseFootprint(pose, footprint_m);
+  for (const auto& c : fp.corners()) {
+    if (!workspace.contains(c, -0.05)) return "the base footprint leaves the workspace";
+  }
+  std::vector<std::pair<std::string, Rect2>> obstacles;
+  obstacles.emplace_back(
+      "table", Rect2{tray.center_m, 0.5 * tray.table_size_m.cwiseMax(tray.outer_size_m), 0.0});
+  for (const StaticBodySpec& body : static_bodies) {
+    for (const StaticBox& box : body.boxes) {
+      obstacles.emplace_back(
+          body.name, Rect2{box.center_m.head<2>(), 0.5 * box.size_m.head<2>(), box.yaw_rad});
+    }
+  }
+  for (const BinSpec& bin : bins) obstacles.emplace_back(bin.id, binRect(bin));
+  for (const auto& [name, rect] : obstacles) {
+    if (detail::rectSeparation(fp, rect) < 0.02)
+      return "the base footprint is within 2 cm of " + name;
+  }
+  return "";
+}
+
 std::vector<Eigen::Vector2d> partFootprint(const PartClassSpec& spec, const Pose2& pose) {
   Eigen::Vector2d lo = spec.bbox_min_O_m.head<2>(), hi = spec.bbox_max_O_m.head<2>();
   Eigen::Vector2d c_O = 0.5 * (lo + hi);
@@ -344,33 +369,24 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     s.parts.push_back(spec);
   }
 
-  // Named base poses.
-  Eigen::Vector2d footprint = robot.footprint_m();
-  auto checkBasePose = [&](const JsonNode& where, const Pose2& pose, const std::string& what) {
-    Rect2 fp = baseFootprint(pose, footprint);
-    for (const auto& c : fp.corners()) {
-      if (!workspace.contains(c, -0.05)) {
-        where.fail(what + " " + poseText(pose) + ": the base footprint leaves the workspace");
-      }
-    }
-    for (const auto& [name, rect] : obstacles2d) {
-      if (detail::rectSeparation(fp, rect) < 0.02) {
-        where.fail(what + " " + poseText(pose) + ": the base footprint is within 2 cm of " + name);
-      }
-    }
-  };
-  JsonNode vps = root.at("view_points");
-  for (const std::string& id : vps.keys()) {
-    NamedBasePose vp = readNamedPose(vps.at(id), id);
-    checkBasePose(vps.at(id), vp.pose, "view point");
-    s.view_points[id] = vp;
+  // View points, the viewing configuration, candidate base poses and bins' place poses may be left
+  // out: the robot then computes them from the workstation (planning/cell_poses.h). Given ones win.
+  const bool has_views = root.has("view_points");
+  const bool has_candidates = root.has("candidate_base_poses");
+  if (has_views) {
+    JsonNode vps = root.at("view_points");
+    for (const std::string& id : vps.keys()) s.view_points[id] = readNamedPose(vps.at(id), id);
+    if (s.view_points.empty()) vps.fail("expected at least one view point (or leave it out)");
   }
-  if (s.view_points.empty()) vps.fail("expected at least one view point");
-  JsonNode cands = root.at("candidate_base_poses");
-  for (const std::string& id : cands.keys()) {
-    if (s.view_points.count(id)) cands.at(id).fail("id \"" + id + "\" is also a view point");
-    NamedBasePose c = readNamedPose(cands.at(id), id);
-    s.candidate_base_poses[id] = c;
+  if (has_candidates) {
+    JsonNode cands = root.at("candidate_base_poses");
+    for (const std::string& id : cands.keys()) {
+      if (s.view_points.count(id)) cands.at(id).fail("id \"" + id + "\" is also a view point");
+      s.candidate_base_poses[id] = readNamedPose(cands.at(id), id);
+    }
+    if (s.candidate_base_poses.empty()) {
+      cands.fail("expected at least one candidate base pose (or leave it out)");
+    }
   }
 
   // Bins (after the candidate poses: each names its place pose).
@@ -405,7 +421,7 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
           .fail("must be less than the bin's height " + detail::numberText(bin.size_m.z()) + " m");
     }
     bin.color = b.at("color").color();
-    bin.place_pose_id = b.string("place_pose");
+    bin.place_pose_id = b.has("place_pose") ? b.string("place_pose") : "";
     Rect2 rect = binRect(bin);
     for (const auto& c : rect.corners()) {
       if (!workspace.contains(c)) b.at("pose").fail("bin \"" + bin.id + "\" leaves the workspace");
@@ -415,20 +431,22 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
         b.at("pose").fail("bin \"" + bin.id + "\" overlaps " + name);
       }
     }
-    auto place = s.candidate_base_poses.find(bin.place_pose_id);
-    if (place == s.candidate_base_poses.end()) {
-      b.at("place_pose").fail("no candidate base pose \"" + bin.place_pose_id + "\"");
-    }
-    // Reachable: the shoulder of the robot standing at the place pose within ~0.85 m of the bin
-    // centre horizontally (the arm's top-down reach).
-    const Pose2& pp = place->second.pose;
-    Eigen::Vector2d shoulder =
-        Eigen::Vector2d(pp.x, pp.y) + Eigen::Rotation2Dd(pp.yaw) * p_B_shoulder.head<2>();
-    double reach = (shoulder - Eigen::Vector2d(bin.pose.x, bin.pose.y)).norm();
-    if (reach > 0.85) {
-      b.at("place_pose")
-          .fail("bin \"" + bin.id + "\" is unreachable from its place pose: the " + "shoulder is " +
-                std::to_string(reach) + " m from the bin centre " + "(at most 0.85 m)");
+    if (!bin.place_pose_id.empty()) {
+      auto place = s.candidate_base_poses.find(bin.place_pose_id);
+      if (place == s.candidate_base_poses.end()) {
+        b.at("place_pose").fail("no candidate base pose \"" + bin.place_pose_id + "\"");
+      }
+      // Reachable: the shoulder of the robot standing at the place pose within ~0.85 m of the bin
+      // centre horizontally (the arm's top-down reach).
+      const Pose2& pp = place->second.pose;
+      Eigen::Vector2d shoulder =
+          Eigen::Vector2d(pp.x, pp.y) + Eigen::Rotation2Dd(pp.yaw) * p_B_shoulder.head<2>();
+      double reach = (shoulder - Eigen::Vector2d(bin.pose.x, bin.pose.y)).norm();
+      if (reach > 0.85) {
+        b.at("place_pose")
+            .fail("bin \"" + bin.id + "\" is unreachable from its place pose: the shoulder is " +
+                  std::to_string(reach) + " m from the bin centre (at most 0.85 m)");
+      }
     }
     obstacles2d.emplace_back(bin.id, rect);
     s.bins.push_back(bin);
@@ -440,12 +458,20 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     }
   }
   // Now that bins are obstacles too, check every named base pose's footprint.
-  for (const auto& [id, c] : s.candidate_base_poses)
-    checkBasePose(cands.at(id), c.pose, "candidate pose");
-  for (const auto& [id, vp] : s.view_points) checkBasePose(vps.at(id), vp.pose, "view point");
+  auto checkBasePose = [&](const JsonNode& where, const Pose2& pose, const std::string& what) {
+    const std::string problem = s.baseFootprintProblem(pose, robot.footprint_m());
+    if (!problem.empty()) where.fail(what + " " + poseText(pose) + ": " + problem);
+  };
+  for (const auto& [id, c] : s.candidate_base_poses) {
+    checkBasePose(root.at("candidate_base_poses").at(id), c.pose, "candidate pose");
+  }
+  for (const auto& [id, vp] : s.view_points) {
+    checkBasePose(root.at("view_points").at(id), vp.pose, "view point");
+  }
 
-  // Every part's grasp point must be within the arm's reach from some candidate pose.
-  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+  // Every part's grasp point must be within the arm's reach from some given candidate pose
+  // (computed candidates are checked by planning's checkPartsReachable, with IK).
+  for (std::size_t i = 0; has_candidates && i < s.parts.size(); ++i) {
     const PartSpec& part = s.parts[i];
     Eigen::Vector3d g = part.X_WO * catalog.at(part.part_class).grasp_face_center_m;
     double best = 1e9;
@@ -461,16 +487,18 @@ Scenario loadScenario(const std::string& path, const std::string& assets_dir_in)
     }
   }
 
-  JsonNode look = root.at("look_at_table_rad");
-  s.look_at_table_rad = look.numbers();
-  if (s.look_at_table_rad.size() != robot.armJoints().size()) {
-    look.fail("expected " + std::to_string(robot.armJoints().size()) + " joint angles");
-  }
-  auto lower = robot.armLower(), upper = robot.armUpper();
-  for (std::size_t j = 0; j < s.look_at_table_rad.size(); ++j) {
-    if (s.look_at_table_rad[j] < lower[j] || s.look_at_table_rad[j] > upper[j]) {
-      look.at(j).fail("outside the joint's limits [" + std::to_string(lower[j]) + ", " +
-                      std::to_string(upper[j]) + "]");
+  if (root.has("look_at_table_rad")) {
+    JsonNode look = root.at("look_at_table_rad");
+    s.look_at_table_rad = look.numbers();
+    if (s.look_at_table_rad.size() != robot.armJoints().size()) {
+      look.fail("expected " + std::to_string(robot.armJoints().size()) + " joint angles");
+    }
+    auto lower = robot.armLower(), upper = robot.armUpper();
+    for (std::size_t j = 0; j < s.look_at_table_rad.size(); ++j) {
+      if (s.look_at_table_rad[j] < lower[j] || s.look_at_table_rad[j] > upper[j]) {
+        look.at(j).fail("outside the joint's limits [" + std::to_string(lower[j]) + ", " +
+                        std::to_string(upper[j]) + "]");
+      }
     }
   }
 

@@ -61,6 +61,7 @@ struct BinSpec {
   double wall_thickness_m = 0.02;
   double floor_thickness_m = 0.02;
   std::string place_pose_id;  // key of candidate_base_poses from which the robot places into it
+                              // ("" until computed when the file leaves it out)
   Rgb color;
 
   /// True if the point p_W is inside the bin's inner volume (below the rim, above its floor).
@@ -116,7 +117,9 @@ struct ObstaclePolicy {
 
 /// A whole case study. Plain data, seed-independent; loadScenario() guarantees it is valid:
 /// every class has exactly one bin, parts lie inside the tray without overlapping, every referenced
-/// pose id exists, and the collection order names each class present exactly once.
+/// pose id exists, and the collection order names each class present exactly once. View points,
+/// the viewing configuration, candidate base poses and place poses the file leaves out are empty
+/// until planning::completeCellPoses() computes them.
 struct Scenario {
   std::string name;  // "case_a"
   std::string description;
@@ -150,6 +153,10 @@ struct Scenario {
   const PartSpec* part(const std::string& id) const;  // nullptr if unknown
   /// A view point or candidate base pose by id (view points are looked up first).
   std::optional<Pose2> basePose(const std::string& id) const;
+  /// Why the robot's base (footprint_m along its x and y) cannot stand at `pose`: "the base
+  /// footprint leaves the workspace" or "... is within 2 cm of <table, static body or bin>"; ""
+  /// when it can.
+  std::string baseFootprintProblem(const Pose2& pose, const Eigen::Vector2d& footprint_m) const;
 };
 
 /// Loads and validates a scenario file. The catalogue and robot JSON it names are loaded too (to

@@ -2,6 +2,7 @@
 #include "server/mission/simulated_trial.h"
 
 #include "perception/object_model.h"
+#include "planning/cell_poses.h"
 #include "planning/occupancy_map.h"
 #include "sim/occupancy_map_builder.h"
 #include "sim/profile.h"
@@ -39,12 +40,22 @@ PartLedger::Identifier partIdentifier(const sim::World& world) {
   };
 }
 
+// The world of the scenario, with the view points and base poses the file leaves out computed
+// from the workstation: the World holds the scenario the robot knows.
+std::unique_ptr<sim::World> loadWorld(const std::string& scenario, const std::string& source_root,
+                                      std::uint64_t seed) {
+  const sim::Scenario s = planning::loadCompleteScenario(
+      sim::scenarioPath(scenario, source_root), source_root.empty() ? "" : source_root + "/assets");
+  const sim::RobotModel robot = sim::RobotModel::load(s.robot_file);
+  const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
+  return std::make_unique<sim::World>(s, robot, catalog, seed);
+}
+
 }  // namespace
 
 SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
     : seeds_(options.seed),
-      world_(sim::World::load(options.scenario, options.source_root,
-                              seeds_.seed(SeedStream::kWorld))) {
+      world_(loadWorld(options.scenario, options.source_root, seeds_.seed(SeedStream::kWorld))) {
   sim::SensorsOptions sensor_options = sim::SensorsOptions::kmrIiwaDefaults();
   sensor_options.seed = seeds_.seed(SeedStream::kSensors);
   sensor_options.camera.lighting = world_->scenario().lighting;

@@ -7,7 +7,8 @@ evb_add_test_suite(evb_planning_arm_tests unit
     arm_timing_test.cpp
     arm_grasp_test.cpp
     fast_collision_test.cpp
-  LIBS evb_planning)
+    cell_poses_test.cpp
+  LIBS evb_planning nlohmann_json::nlohmann_json)
 
 # Navigation: costmap, A*, elastic band, AMCL and the navigator on a test-only 2D workstation
 # (tests/planning/nav_sim.*: rasterised map, analytic laser ray-caster, kinematic base).

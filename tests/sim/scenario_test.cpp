@@ -129,9 +129,24 @@ TEST(ScenarioValidation, UnknownKeyIsReportedWithItsPath) {
 }
 
 TEST(ScenarioValidation, MissingFieldIsReportedWithItsPath) {
-  std::string m = loadEdited([](nlohmann::json& d) { d["bins"][1].erase("place_pose"); });
+  // place_pose may be left out (it is then computed); a bin's class may not.
+  std::string m = loadEdited([](nlohmann::json& d) { d["bins"][1].erase("class"); });
   EXPECT_NE(m.find("/bins/1"), std::string::npos) << m;
-  EXPECT_NE(m.find("missing field \"place_pose\""), std::string::npos) << m;
+  EXPECT_NE(m.find("missing field \"class\""), std::string::npos) << m;
+}
+
+TEST(ScenarioValidation, PosesMayBeLeftOutToBeComputed) {
+  const std::string m = loadEdited([](nlohmann::json& d) {
+    d.erase("view_points");
+    d.erase("candidate_base_poses");
+    d.erase("look_at_table_rad");
+    for (nlohmann::json& bin : d["bins"]) bin.erase("place_pose");
+  });
+  EXPECT_EQ(m, "");
+  // Given but empty is a mistake, not a request to compute them.
+  const std::string empty =
+      loadEdited([](nlohmann::json& d) { d["view_points"] = nlohmann::json::object(); });
+  EXPECT_NE(empty.find("/view_points"), std::string::npos) << empty;
 }
 
 TEST(ScenarioValidation, WrongTypeIsReported) {
