@@ -366,6 +366,48 @@ void checkCoverage(const sim::Scenario& s, const std::vector<ViewFootprint>& foo
   }
 }
 
+// Every part whole in some view point's image, 2 cm inside it: a part no image shows whole is
+// never detected.
+void checkPartsInView(const sim::Scenario& s, const sim::RobotModel& robot,
+                      const sim::PartCatalog& catalog) {
+  const std::vector<ViewFootprint> footprints = viewFootprints(s, robot);
+  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+    const sim::PartSpec& part = s.parts[i];
+    const std::vector<Eigen::Vector2d> corners =
+        sim::partFootprint(catalog.at(part.part_class), part.pose);
+    const bool whole = std::any_of(footprints.begin(), footprints.end(), [&](const auto& f) {
+      return std::all_of(corners.begin(), corners.end(),
+                         [&](const Eigen::Vector2d& c) { return f.contains(c, 0.02); });
+    });
+    if (!whole) {
+      fail(s, "/parts/" + std::to_string(i) + "/pose",
+           "part \"" + part.id +
+               "\" is seen whole from no view point (2 cm inside the image): it lies across the "
+               "band of the tray that neither long side's camera sees whole");
+    }
+  }
+}
+
+// The loader's rule for hand-written candidates, for computed ones: every grasp point within the
+// arm's horizontal reach of some candidate's shoulder.
+void checkPartsNearCandidates(const sim::Scenario& s, const sim::PartCatalog& catalog,
+                              const CellGeometry& cell, const CellPosesOptions& options) {
+  for (std::size_t i = 0; i < s.parts.size(); ++i) {
+    const sim::PartSpec& part = s.parts[i];
+    const Eigen::Vector3d g = part.X_WO * catalog.at(part.part_class).grasp_face_center_m;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& [id, c] : s.candidate_base_poses) {
+      best = std::min(best, (cell.shoulderAt(c.pose) - g.head<2>()).norm());
+    }
+    if (best > options.max_grasp_reach_m) {
+      fail(s, "/parts/" + std::to_string(i) + "/pose",
+           "part \"" + part.id + "\" is out of reach: its grasp point is " + fixed(best) +
+               " m from the nearest computed candidate pose's shoulder (at most " +
+               fixed(options.max_grasp_reach_m, 2) + " m)");
+    }
+  }
+}
+
 }  // namespace
 
 CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robot,
@@ -392,6 +434,11 @@ CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robo
       fail(s, "/candidate_base_poses",
            "no base pose beside the long sides is free and reaches the tray floor");
     }
+  }
+  if (summary.view_points || summary.candidate_base_poses) {
+    const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
+    if (summary.view_points) checkPartsInView(s, robot, catalog);
+    if (summary.candidate_base_poses) checkPartsNearCandidates(s, catalog, cell, options);
   }
   for (std::size_t i = 0; i < s.bins.size(); ++i) {
     sim::BinSpec& bin = s.bins[i];
@@ -424,7 +471,7 @@ std::vector<ViewFootprint> viewFootprints(const sim::Scenario& s, const sim::Rob
 
 void checkPartsReachable(const sim::Scenario& s, const sim::RobotModel& robot,
                          const sim::PartCatalog& catalog) {
-  const std::vector<ViewFootprint> footprints = viewFootprints(s, robot);
+  checkPartsInView(s, robot, catalog);
   const std::map<sim::PartClass, PartGeometry> geometries = loadPartGeometries(s.catalog_file);
   CellPosesOptions options;
   CellGeometry cell(s, robot, options);
@@ -433,16 +480,6 @@ void checkPartsReachable(const sim::Scenario& s, const sim::RobotModel& robot,
   for (std::size_t i = 0; i < s.parts.size(); ++i) {
     const sim::PartSpec& part = s.parts[i];
     const std::string where = "/parts/" + std::to_string(i) + "/pose";
-    const std::vector<Eigen::Vector2d> corners =
-        sim::partFootprint(catalog.at(part.part_class), part.pose);
-    const bool whole = std::any_of(footprints.begin(), footprints.end(), [&](const auto& f) {
-      return std::all_of(corners.begin(), corners.end(),
-                         [&](const Eigen::Vector2d& c) { return f.contains(c, 0.02); });
-    });
-    if (!whole) {
-      fail(s, where,
-           "part \"" + part.id + "\" is seen whole from no view point (2 cm inside the image)");
-    }
     const PartGeometry& geometry = geometries.at(part.part_class);
     bool reachable = false;
     std::string last;

@@ -47,9 +47,10 @@ struct CellPosesSummary {
 
 /// Fills in what the scenario leaves out: `view_points`, `look_at_table_rad`,
 /// `candidate_base_poses` and each bin's place pose (`place_pose_id` empty). Deterministic.
-/// Throws sim::ScenarioError naming the field or the bin when nothing works: no collision-free
-/// viewing configuration, a tray the camera cannot cover from its long sides, a bin with no free
-/// side to stand at or out of the arm's reach.
+/// Throws sim::ScenarioError naming the field, the bin or the part when nothing works: no
+/// collision-free viewing configuration, a tray the camera cannot cover from its long sides, a bin
+/// with no free side to stand at or out of the arm's reach; with computed view points, a part no
+/// image shows whole; with computed candidates, a part beyond the arm's reach from all of them.
 CellPosesSummary completeCellPoses(sim::Scenario& scenario, const sim::RobotModel& robot,
                                    const CellPosesOptions& options = {});
 

@@ -223,6 +223,21 @@ TEST(CellPoses, ABinWithoutRoomBesideItNamesTheBin) {
   }
 }
 
+TEST(CellPoses, APartAcrossTheMiddleThatNoImageShowsWholeIsNamed) {
+  json doc = withoutPoses(shipped("mini"));
+  ASSERT_EQ(doc["parts"][0]["class"], "cover_plate_a");
+  doc["parts"][0]["pose"]["y"] = 0.0;  // 0.5 m across the centre line: half in each side's band
+  doc["parts"][0]["pose"]["x"] = -0.85;
+  try {
+    loadComputed(doc, "middle");
+    FAIL() << "a part no image shows whole was accepted";
+  } catch (const sim::ScenarioError& e) {
+    EXPECT_EQ(e.where(), "/parts/0/pose");
+    EXPECT_NE(std::string(e.what()).find("seen whole from no view point"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(CellPoses, APartOutOfReachIsNamed) {
   json doc = withoutPoses(shipped("mini"));
   const Loaded computed = loadComputed(doc, "reach");
