@@ -224,7 +224,10 @@ std::map<std::string, sim::NamedBasePose> computeViewPoints(const sim::Scenario&
   const sim::CameraIntrinsics& k = robot.camera().intrinsics;
   const double floor_z = s.tray.floor_top_z_m;
   const double inner_half_x = s.tray.innerHalfSize().x();
-  const double x0 = s.tray.center_m.x() - inner_half_x, x1 = s.tray.center_m.x() + inner_half_x;
+  // The images reach past the short walls: a part against a wall is then not at an image's edge,
+  // where the tracker cannot be initialised on it.
+  const double x0 = s.tray.center_m.x() - inner_half_x - options.view_edge_margin_m;
+  const double x1 = s.tray.center_m.x() + inner_half_x + options.view_edge_margin_m;
   std::map<std::string, sim::NamedBasePose> views;
   for (const Side& side : kSides) {
     // Where this side's camera sits relative to the shoulder, and how long its footprint is.
@@ -366,8 +369,11 @@ void checkCoverage(const sim::Scenario& s, const std::vector<ViewFootprint>& foo
   }
 }
 
-// Every part whole in some view point's image, 2 cm inside it: a part no image shows whole is
-// never detected.
+// Every part whole in some view point's image, 1 cm inside it (7 px at the viewing height: the
+// tracker's init points must lie 4 px inside the image): a part no image shows whole is never
+// detected.
+constexpr double kInViewMargin_m = 0.01;
+
 void checkPartsInView(const sim::Scenario& s, const sim::RobotModel& robot,
                       const sim::PartCatalog& catalog) {
   const std::vector<ViewFootprint> footprints = viewFootprints(s, robot);
@@ -377,12 +383,12 @@ void checkPartsInView(const sim::Scenario& s, const sim::RobotModel& robot,
         sim::partFootprint(catalog.at(part.part_class), part.pose);
     const bool whole = std::any_of(footprints.begin(), footprints.end(), [&](const auto& f) {
       return std::all_of(corners.begin(), corners.end(),
-                         [&](const Eigen::Vector2d& c) { return f.contains(c, 0.02); });
+                         [&](const Eigen::Vector2d& c) { return f.contains(c, kInViewMargin_m); });
     });
     if (!whole) {
       fail(s, "/parts/" + std::to_string(i) + "/pose",
            "part \"" + part.id +
-               "\" is seen whole from no view point (2 cm inside the image): it lies across the "
+               "\" is seen whole from no view point (1 cm inside the image): it lies across the "
                "band of the tray that neither long side's camera sees whole");
     }
   }

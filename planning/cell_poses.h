@@ -19,7 +19,8 @@ struct CellPosesOptions {
   double side_clearance_m = 0.10;     // between the base footprint and the table or a bin
   double candidate_spacing_m = 0.25;  // shoulder to shoulder along a long side
   double camera_height_m = 0.84;      // the camera above the tray floor at LookAtTable
-  double view_overlap_m = 0.37;       // shared by neighbouring view points along the table
+  double view_overlap_m = 0.36;       // shared by neighbouring view points along the table
+  double view_edge_margin_m = 0.10;   // the end images reach this far past the short walls
   double camera_tilt_rad = 0.026;     // towards the table's centre line (1.5 deg)
   double max_grasp_reach_m = 0.80;    // shoulder to grasp point, horizontally
   double max_place_reach_m = 0.85;    // shoulder to bin centre, horizontally
@@ -59,7 +60,7 @@ std::vector<ViewFootprint> viewFootprints(const sim::Scenario& scenario,
                                           const sim::RobotModel& robot);
 
 /// Checks every part of a complete scenario against the robot, as a run needs them: whole inside
-/// some view point's footprint (with a 2 cm margin), and graspable (IK and collision-free, the
+/// some view point's footprint (with a 1 cm margin), and graspable (IK and collision-free, the
 /// arm at LookAtTable) from some candidate base pose. Throws sim::ScenarioError at
 /// "/parts/<i>/pose" naming the part and what it lacks.
 void checkPartsReachable(const sim::Scenario& scenario, const sim::RobotModel& robot,
