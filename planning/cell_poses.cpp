@@ -189,7 +189,7 @@ std::vector<double> computeLookAtTable(const sim::Scenario& s, const sim::RobotM
   IkOptions ik;
   ik.max_seeds = 48;
   ik.max_solutions = 4;
-  const ArmConfig q_ref = sim::toArmConfig(robot.armHome());
+  const ArmConfig q_ref = sim::toArmConfig(robot.armViewPosture());
   const IkResult r = cell.kinematics().solveIk(
       X_BC, q_ref, ik, [&](const ArmConfig& q) { return cell.armFree(base, q); },
       cell.kinematics().cameraLink());

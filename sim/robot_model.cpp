@@ -140,7 +140,7 @@ RobotModel RobotModel::load(const std::string& json_path) {
   model.odometry_noise_.angular_per_m = odo.at("angular_per_m").nonNegative();
 
   JsonNode arm = root.at("arm");
-  arm.allowOnly({"joints", "max_accel_radps2", "home_rad"});
+  arm.allowOnly({"joints", "max_accel_radps2", "home_rad", "view_posture_rad"});
   JsonNode joints = arm.at("joints");
   for (std::size_t i = 0; i < joints.size(); ++i) {
     std::string name = joints.at(i).string();
@@ -164,6 +164,13 @@ RobotModel RobotModel::load(const std::string& json_path) {
   }
   if (model.arm_home_.size() != model.arm_joints_.size()) {
     arm.at("home_rad").fail("expected one value per joint");
+  }
+  model.arm_view_posture_ = model.arm_home_;
+  if (arm.has("view_posture_rad")) {
+    model.arm_view_posture_ = arm.at("view_posture_rad").numbers();
+    if (model.arm_view_posture_.size() != model.arm_joints_.size()) {
+      arm.at("view_posture_rad").fail("expected one value per joint");
+    }
   }
 
   JsonNode g = root.at("gripper");

@@ -87,6 +87,9 @@ class RobotModel {
   std::vector<double> armMaxVelocity() const;
   const std::vector<double>& armMaxAccel() const { return arm_max_accel_; }
   const std::vector<double>& armHome() const { return arm_home_; }
+  /// The arm posture a computed LookAtTable configuration is drawn near (its elbow and wrist
+  /// branch); home when the robot JSON gives none.
+  const std::vector<double>& armViewPosture() const { return arm_view_posture_; }
 
   /// Pose of every link in base_link for arm configuration q (size 7), indexed like links().
   std::vector<Eigen::Isometry3d> linkPosesInBase(const std::vector<double>& q) const;
@@ -108,6 +111,7 @@ class RobotModel {
   std::vector<int> arm_joint_links_;
   std::vector<double> arm_max_accel_;
   std::vector<double> arm_home_;
+  std::vector<double> arm_view_posture_;
   BaseLimits base_limits_;
   OdometryNoise odometry_noise_;
   Eigen::Vector2d footprint_m_ = Eigen::Vector2d(1.08, 0.63);
