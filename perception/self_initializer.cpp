@@ -133,7 +133,9 @@ std::vector<PoseHypothesis> SelfInitializer::hypotheses(const TrayMap& map,
     for (PoseHypothesis& other : kept) {
       const auto error = poseError(model, h.X_WO, other.X_WO);
       if (error[0] < config_.same_translation_m && error[1] < config_.same_rotation_rad) {
-        if (h.map_agreement > other.map_agreement) other = h;
+        // Agreement differs by a few samples between nearby poses: only a clearly better one
+        // replaces the first (the rectangle's centre comes before its corners).
+        if (h.map_agreement > other.map_agreement + config_.ambiguity_margin) other = h;
         return;
       }
     }
@@ -173,6 +175,109 @@ std::vector<PoseHypothesis> SelfInitializer::hypotheses(const TrayMap& map,
   return kept;
 }
 
+std::vector<std::size_t> SelfInitializer::maskClutter(
+    const sim::RgbdFrame& frame, const Eigen::Isometry3d& X_WC, const TrayMap& map,
+    const std::vector<int>& regions, const ObjectModel& model, const Eigen::Isometry3d& X_WO) {
+  const sim::CameraIntrinsics& K = frame.intrinsics;
+  std::vector<std::size_t> painted;
+  if (frame.depth_m.size() != static_cast<std::size_t>(K.width) * K.height) return painted;
+  const Eigen::Vector2d lo = model.bbox_min_O.head<2>(), hi = model.bbox_max_O.head<2>();
+  const Eigen::Vector2d centre = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+  // Only what lies within reach of the moving edges matters: the footprint grown by 4 cm.
+  constexpr double kReachM = 0.04;
+  const double floor_z = map.floor().floor_z_m;
+  const double top = model.bbox_max_O.z() - model.bbox_min_O.z();
+  const Eigen::Isometry3d X_CW = X_WC.inverse();
+  double u_lo = K.width, v_lo = K.height, u_hi = 0.0, v_hi = 0.0;
+  for (const double sx : {-1.0, 1.0}) {
+    for (const double sy : {-1.0, 1.0}) {
+      for (const double z : {0.0, top}) {
+        const Eigen::Vector2d c_O =
+            centre + Eigen::Vector2d(sx * (half.x() + kReachM), sy * (half.y() + kReachM));
+        Eigen::Vector3d p_W = X_WO * Eigen::Vector3d(c_O.x(), c_O.y(), 0.0);
+        p_W.z() = floor_z + z;
+        const Eigen::Vector3d p_C = X_CW * p_W;
+        if (p_C.z() <= 0.05) return painted;
+        const ImagePoint q = project(K, p_C);
+        u_lo = std::min(u_lo, q.u);
+        v_lo = std::min(v_lo, q.v);
+        u_hi = std::max(u_hi, q.u);
+        v_hi = std::max(v_hi, q.v);
+      }
+    }
+  }
+  const int u0 = std::clamp(static_cast<int>(u_lo), 0, K.width);
+  const int v0 = std::clamp(static_cast<int>(v_lo), 0, K.height);
+  const int u1 = std::clamp(static_cast<int>(u_hi) + 1, 0, K.width);
+  const int v1 = std::clamp(static_cast<int>(v_hi) + 1, 0, K.height);
+  // Only regions of the map apart from the hypothesis's own are painted: painting the rest of a
+  // region the footprint lies in would draw an outline of the hypothesis's size where there is
+  // none (a plate B's inside a plate A). Touching parts stay as they are.
+  const Eigen::Isometry3d X_OW = X_WO.inverse();
+  const double cell = map.cellSize();
+  std::vector<int> own;
+  for (double x = lo.x() + 0.5 * cell; x < hi.x(); x += cell) {
+    for (double y = lo.y() + 0.5 * cell; y < hi.y(); y += cell) {
+      const Eigen::Vector3d p_W = X_WO * Eigen::Vector3d(x, y, 0.0);
+      const int c = map.cellIndex(p_W.head<2>());
+      if (c >= 0 && regions[static_cast<std::size_t>(c)] > 0) {
+        own.push_back(regions[static_cast<std::size_t>(c)]);
+      }
+    }
+  }
+  std::sort(own.begin(), own.end());
+  own.erase(std::unique(own.begin(), own.end()), own.end());
+  // A cell at a neighbour's outline can read as floor while some of its pixels see the
+  // neighbour: a cell next to one of a foreign region counts as that region's.
+  const auto foreign = [&](const Eigen::Vector2d& p) {
+    bool any = false;
+    for (const Eigen::Vector2d& d :
+         {Eigen::Vector2d(0, 0), Eigen::Vector2d(cell, 0), Eigen::Vector2d(-cell, 0),
+          Eigen::Vector2d(0, cell), Eigen::Vector2d(0, -cell)}) {
+      const int c = map.cellIndex(p + d);
+      if (c < 0) continue;
+      const int region = regions[static_cast<std::size_t>(c)];
+      if (region == 0) continue;
+      if (std::binary_search(own.begin(), own.end(), region)) return false;
+      any = true;
+    }
+    return any;
+  };
+  const Eigen::Matrix3d R = X_WC.linear();
+  const Eigen::Vector3d t = X_WC.translation();
+  double floor_rgb[3] = {0.0, 0.0, 0.0};
+  int floor_pixels = 0;
+  for (int v = v0; v < v1; ++v) {
+    for (int u = u0; u < u1; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
+      const float d = frame.depth_m[i];
+      if (!(d > 0.0F)) continue;
+      const Eigen::Vector3d p_W =
+          R * Eigen::Vector3d((u - K.cx) / K.fx * d, (v - K.cy) / K.fy * d, d) + t;
+      const Eigen::Vector3d p_O = X_OW * p_W;
+      const double dx = std::max(0.0, std::abs(p_O.x() - centre.x()) - half.x());
+      const double dy = std::max(0.0, std::abs(p_O.y() - centre.y()) - half.y());
+      if (std::hypot(dx, dy) <= config_.clutter_margin_m) continue;
+      if (foreign(p_W.head<2>())) {
+        painted.push_back(i);
+      } else if (std::abs(p_W.z() - floor_z) < config_.standing_m) {
+        for (int c = 0; c < 3; ++c) floor_rgb[c] += frame.rgb[3 * i + c];
+        ++floor_pixels;
+      }
+    }
+  }
+  if (floor_pixels == 0) {
+    painted.clear();
+    return painted;
+  }
+  for (const std::size_t i : painted) {
+    for (int c = 0; c < 3; ++c) {
+      scratch_.rgb[3 * i + c] = static_cast<std::uint8_t>(std::lround(floor_rgb[c] / floor_pixels));
+    }
+  }
+  return painted;
+}
+
 // A part the tray map shows standing on the floor lies flat on it: the tracker's small tilt and
 // height errors (a thin bracket's leg rocks it by about a degree) are taken out, and a pose that
 // does not lie flat is not this part.
@@ -205,6 +310,8 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
   const ObjectModel& model = tracker_.model(part_class);
   const sim::CameraIntrinsics& K = frame.intrinsics;
   const std::vector<PoseHypothesis> candidates = hypotheses(map, part_class);
+  scratch_ = frame;
+  const std::vector<int> regions = map.regionLabels();
   result.hypotheses = static_cast<int>(candidates.size());
   const Eigen::Isometry3d X_CW = X_WC_estimate.inverse();
   bool have_track = false;
@@ -233,13 +340,42 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
       ++outside;
       continue;
     }
-    TrackResult track = tracker_.track(frame, part_class, points);
+    // Seen from straight above, a module's top corner and the bottom corner below it project onto
+    // one pixel, which the tracker refuses as a point clicked twice: such a point moves 1 px
+    // aside, half a click's error.
+    constexpr double kMinSeparationPx = 1.0;
+    for (std::size_t j = 1; j < points.size(); ++j) {
+      for (std::size_t i = 0; i < j; ++i) {
+        const double du = points[j].u - points[i].u, dv = points[j].v - points[i].v;
+        const double d = std::hypot(du, dv);
+        if (d >= kMinSeparationPx) continue;
+        points[j].u = points[i].u + (d > 1e-9 ? du / d : 1.0) * kMinSeparationPx;
+        points[j].v = points[i].v + (d > 1e-9 ? dv / d : 0.0) * kMinSeparationPx;
+      }
+    }
+    const std::vector<std::size_t> painted =
+        maskClutter(frame, X_WC_estimate, map, regions, model, hypothesis.X_WO);
+    TrackResult track = tracker_.track(scratch_, part_class, points);
+    for (const std::size_t i : painted) {
+      for (int c = 0; c < 3; ++c) scratch_.rgb[3 * i + c] = frame.rgb[3 * i + c];
+    }
     ++result.tracked;
     if (track.accepted()) lieFlat(track, X_WC_estimate, map.floor().floor_z_m);
+    EdgeDepthAgreement edge_depth;
+    if (track.accepted()) {
+      edge_depth = tracker_.edgeDepthAgreement(frame, part_class, track.X_CO);
+      if (edge_depth.worst_share < config_.min_edge_depth_share) {
+        track.verdict = Verdict::kRejected;
+        track.reason = "the model's outline does not match the depth image (an edge agrees on " +
+                       std::to_string(edge_depth.worst_share) + " of its points, need " +
+                       std::to_string(config_.min_edge_depth_share) + ")";
+      }
+    }
     if (track.accepted()) {
       const double quality = fitQuality(track);
       if (!result.accepted || quality > best_quality) {
         result.track = std::move(track);
+        result.edge_depth = edge_depth;
         best_quality = quality;
         if (!result.accepted) accepted_agreement = hypothesis.map_agreement;
         result.accepted = true;
@@ -247,6 +383,7 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
     } else if (!result.accepted &&
                (!have_track || track.valid_edge_share > result.track.valid_edge_share)) {
       result.track = std::move(track);
+      result.edge_depth = edge_depth;
     }
     have_track = true;
   }

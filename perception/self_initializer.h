@@ -53,6 +53,19 @@ struct SelfInitConfig {
   // A tracked pose must lie flat on the floor, as every part on the tray does.
   double max_tilt_rad = 3.0 * M_PI / 180.0;
   double max_floor_offset_m = 0.005;
+  // Along every face edge with a depth step the camera sees, at least this share of the points
+  // 1.5-4.5 mm inside it must agree with the depth image (Tracker::edgeDepthAgreement): the
+  // tracker can settle with every moving edge valid on a neighbour's or a shadow's parallel edge,
+  // 5-7 mm off, where the whole-surface depth check still agrees.
+  double min_edge_depth_share = 0.3;
+  // Before tracking, what the map shows standing apart from the hypothesis's own region, farther
+  // than this from its footprint, is painted over in the floor's colour in the image the tracker
+  // sees: a neighbour's edges 1-2 cm away lie within the moving edges' search and pull the
+  // tracker onto them. The margin covers a hypothesis's error (the rectangle's 5 mm cells). The
+  // gate's depth checks still see the whole depth image.
+  double clutter_margin_m = 0.008;
+  // Cells of the map higher than this are something standing (the map's occupied height).
+  double standing_m = 0.0015;
 };
 
 /// What one self-initialisation request gave.
@@ -62,6 +75,7 @@ struct SelfInitResult {
   Eigen::Isometry3d X_WO = Eigen::Isometry3d::Identity();  // accepted: from the camera estimate
   int hypotheses = 0;                                      // supported by the map
   int tracked = 0;                                         // tried through the tracker
+  EdgeDepthAgreement edge_depth;                           // of `track`'s pose
   std::string reason;                                      // why nothing was accepted
   double elapsed_ms = 0.0;
   double cpu_ms = 0.0;
@@ -97,10 +111,18 @@ class SelfInitializer {
   void lieFlat(TrackResult& track, const Eigen::Isometry3d& X_WC, double floor_z_m) const;
   int continuedSides(const TrayMap& map, sim::PartClass part_class,
                      const Eigen::Isometry3d& X_WO) const;
+  // Paints into scratch_ (a copy of frame), in the colour of the floor around it, what the map
+  // shows standing beyond the hypothesis's footprint grown by clutter_margin_m in regions
+  // (TrayMap::regionLabels) other than those under the footprint; returns the painted pixels'
+  // indices so that they can be restored.
+  std::vector<std::size_t> maskClutter(const sim::RgbdFrame& frame, const Eigen::Isometry3d& X_WC,
+                                       const TrayMap& map, const std::vector<int>& regions,
+                                       const ObjectModel& model, const Eigen::Isometry3d& X_WO);
 
   Tracker& tracker_;
   SelfInitConfig config_;
   std::vector<std::vector<FootprintSample>> footprints_;  // per class
+  sim::RgbdFrame scratch_;  // the frame the tracker sees, clutter painted over
 };
 
 }  // namespace evb::perception

@@ -138,6 +138,121 @@ std::vector<SurfaceSample> sampleSurface(const ObjectModel& model) {
   return samples;
 }
 
+// Points on the model's faces along each face edge, at several distances inside it: a pose
+// shifted across the edge by more than the largest puts all of them off the part.
+struct EdgeBandSample {
+  Eigen::Vector3d p_O;
+  Eigen::Vector3d n_O;
+  int band;            // one per face edge, or per narrow face
+  bool ridge = false;  // on a narrow face's centre line: judged within kRidgeSearchM
+};
+
+constexpr double kBandInsetsM[] = {0.0015, 0.0025, 0.0035, 0.0045};
+constexpr double kBandStepM = 0.005;
+// A face narrower than two of the largest insets (a bracket leg's 4 mm top) has no bands; its
+// centre line must be found in the depth image within this much of where the model puts it: a
+// right pose's few millimetres of error pass, a pose beside the ridge does not.
+constexpr double kRidgeSearchM = 0.003;
+constexpr double kMinRidgeLengthM = 0.03;
+
+// Whether the model's face across the edge a-b of `face` rises above it (a bracket's fold between
+// its base and its leg): next to such an edge the other face hides the band from most views and
+// a millimetre of pose error puts its pixels on that face.
+bool concaveEdge(const ObjectModel& model, const ModelFace& face, const Eigen::Vector3d& a,
+                 const Eigen::Vector3d& b) {
+  constexpr double kSame = 1e-6;
+  for (const ModelFace& other : model.faces) {
+    if (&other == &face) continue;
+    bool has_a = false, has_b = false;
+    for (const Eigen::Vector3d& v : other.vertices) {
+      has_a = has_a || (v - a).norm() < kSame;
+      has_b = has_b || (v - b).norm() < kSame;
+    }
+    if (!has_a || !has_b) continue;
+    for (const Eigen::Vector3d& v : other.vertices) {
+      if ((v - a).dot(face.normal_O) > kSame) return true;
+    }
+  }
+  return false;
+}
+
+std::vector<EdgeBandSample> sampleEdgeBands(const ObjectModel& model, const ModelFace& face,
+                                            int& next_band) {
+  const FaceFrame f = faceFrame(face);
+  std::vector<EdgeBandSample> samples;
+  const std::size_t n = f.polygon.size();
+  double signed_area = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d& a = f.polygon[i];
+    const Eigen::Vector2d& b = f.polygon[(i + 1) % n];
+    signed_area += a.x() * b.y() - b.x() * a.y();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d a = f.polygon[i], b = f.polygon[(i + 1) % n];
+    const double length = (b - a).norm();
+    if (length < 1e-9) continue;
+    if (concaveEdge(model, face, face.vertices[i], face.vertices[(i + 1) % n])) continue;
+    const Eigen::Vector2d along = (b - a) / length;
+    // Inward: to the left of a counter-clockwise polygon's edge.
+    const Eigen::Vector2d inward = signed_area > 0.0 ? Eigen::Vector2d(-along.y(), along.x())
+                                                     : Eigen::Vector2d(along.y(), -along.x());
+    std::vector<EdgeBandSample> band;
+    // Only faces wide enough for every inset: a narrow face (a bracket leg's top) tells less
+    // about a shift than it costs on a right pose.
+    bool every_inset = true;
+    for (const double inset : kBandInsetsM) {
+      bool any = false;
+      for (double t = inset + kBandStepM; t < length - inset - kBandStepM + 1e-9; t += kBandStepM) {
+        const Eigen::Vector2d q = a + t * along + inset * inward;
+        if (!insidePolygon(f.polygon, q)) continue;
+        // This edge must be the nearest: corners and other edges have their own bands.
+        if (distanceToBoundary(f.polygon, q) < inset - 1e-6) continue;
+        double to_others = std::numeric_limits<double>::infinity();
+        for (std::size_t j = 0; j < n; ++j) {
+          if (j == i) continue;
+          const Eigen::Vector2d& e0 = f.polygon[j];
+          const Eigen::Vector2d ab = f.polygon[(j + 1) % n] - e0;
+          const double s = std::clamp((q - e0).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+          to_others = std::min(to_others, (e0 + s * ab - q).norm());
+        }
+        // 9 mm clear of the other edges: no band point sits in a corner, where a shift along
+        // this edge would also move it off the part.
+        if (to_others < 2.0 * kBandInsetsM[std::size(kBandInsetsM) - 1]) continue;
+        band.push_back({f.origin + q.x() * f.e1 + q.y() * f.e2, f.normal, next_band});
+        any = true;
+      }
+      every_inset = every_inset && any;
+    }
+    if (!every_inset) continue;
+    samples.insert(samples.end(), band.begin(), band.end());
+    ++next_band;
+  }
+  // A narrow rectangular face: its centre line along its long side.
+  const double narrow = 2.0 * kBandInsetsM[std::size(kBandInsetsM) - 1];
+  if (n == 4) {
+    const Eigen::Vector2d side_a = f.polygon[1] - f.polygon[0];
+    const Eigen::Vector2d side_b = f.polygon[2] - f.polygon[1];
+    const bool a_long = side_a.norm() >= side_b.norm();
+    const Eigen::Vector2d along = a_long ? side_a : side_b;
+    const Eigen::Vector2d across = a_long ? side_b : side_a;
+    const bool rectangle =
+        std::abs(side_a.dot(side_b)) < 1e-9 * side_a.norm() * side_b.norm() + 1e-12;
+    if (rectangle && across.norm() < narrow && along.norm() >= kMinRidgeLengthM) {
+      // The midpoint of a short side.
+      const Eigen::Vector2d start = a_long ? Eigen::Vector2d(f.polygon[0] + 0.5 * side_b)
+                                           : Eigen::Vector2d(f.polygon[1] - 0.5 * side_a);
+      const Eigen::Vector2d dir = along.normalized();
+      const double inset = kBandInsetsM[std::size(kBandInsetsM) - 1];
+      for (double t = inset; t <= along.norm() - inset + 1e-9; t += kBandStepM) {
+        const Eigen::Vector2d q = start + t * dir;
+        samples.push_back({f.origin + q.x() * f.e1 + q.y() * f.e2, f.normal, next_band, true});
+      }
+      ++next_band;
+    }
+  }
+  return samples;
+}
+
 }  // namespace
 
 std::string_view toString(Verdict verdict) {
@@ -171,6 +286,8 @@ struct Tracker::Impl {
   std::array<ObjectModel, 4> models;
   std::array<std::vector<FaceFrame>, 4> face_frames;
   std::array<std::vector<SurfaceSample>, 4> samples;
+  std::array<std::vector<EdgeBandSample>, 4> edge_bands;
+  std::array<int, 4> band_count{0, 0, 0, 0};
   std::array<std::unique_ptr<vpMbGenericTracker>, 4> trackers;
   vpImage<unsigned char> grey;
   std::vector<vpColVector> cloud;
@@ -243,6 +360,61 @@ struct Tracker::Impl {
     return false;
   }
 
+  // Whether the frame's depth bears out a model surface point: -1 when the camera cannot tell
+  // (facing away or at a grazing angle, outside the image, hidden by the model itself, no depth),
+  // 1 when it agrees, 0 when not.
+  // search_m > 0: any pixel within that distance (at the point's depth) may agree.
+  int depthAgrees(const sim::RgbdFrame& frame, std::size_t cls, const Eigen::Isometry3d& X_CO,
+                  const Eigen::Vector3d& p_cam_O, const Eigen::Vector3d& p_O,
+                  const Eigen::Vector3d& n_O, double search_m = 0.0) const {
+    const auto& K = frame.intrinsics;
+    const Eigen::Vector3d p_C = X_CO * p_O;
+    const Eigen::Vector3d n_C = X_CO.linear() * n_O;
+    if (p_C.z() <= 0.05 || n_C.dot(p_C) >= -0.3 * p_C.norm()) return -1;
+    const ImagePoint q = project(K, p_C);
+    const int u = static_cast<int>(std::lround(q.u)), v = static_cast<int>(std::lround(q.v));
+    if (u < 0 || v < 0 || u >= K.width || v >= K.height) return -1;
+    if (selfOccluded(cls, p_cam_O, p_O)) return -1;
+    const double tol = config.gate.depth_tolerance_m + 3.0 * 0.001 * p_C.z() * p_C.z();
+    const int r = static_cast<int>(std::ceil(search_m * K.fx / p_C.z()));
+    bool any_depth = false;
+    for (int dv = -r; dv <= r; ++dv) {
+      for (int du = -r; du <= r; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= K.width || vv >= K.height) continue;
+        const float z = frame.depth_m[static_cast<std::size_t>(vv) * K.width + uu];
+        if (!(z > 0.0f)) continue;
+        any_depth = true;
+        if (std::abs(z - p_C.z()) < tol) return 1;
+      }
+    }
+    return any_depth ? 0 : -1;
+  }
+
+  EdgeDepthAgreement edgeDepthAgreement(const sim::RgbdFrame& frame, sim::PartClass part_class,
+                                        const Eigen::Isometry3d& X_CO) const {
+    constexpr int kMinBandSamples = 8;  // fewer seen: that edge says nothing
+    const std::size_t cls = static_cast<std::size_t>(part_class);
+    const Eigen::Vector3d p_cam_O = X_CO.inverse().translation();
+    std::vector<int> seen(static_cast<std::size_t>(band_count[cls]), 0);
+    std::vector<int> agreeing(seen.size(), 0);
+    for (const auto& s : edge_bands[cls]) {
+      const int agrees =
+          depthAgrees(frame, cls, X_CO, p_cam_O, s.p_O, s.n_O, s.ridge ? kRidgeSearchM : 0.0);
+      if (agrees < 0) continue;
+      ++seen[static_cast<std::size_t>(s.band)];
+      agreeing[static_cast<std::size_t>(s.band)] += agrees;
+    }
+    EdgeDepthAgreement out;
+    for (std::size_t b = 0; b < seen.size(); ++b) {
+      if (seen[b] < kMinBandSamples) continue;
+      ++out.edges;
+      out.worst_share = std::min(out.worst_share,
+                                 static_cast<double>(agreeing[b]) / static_cast<double>(seen[b]));
+    }
+    return out;
+  }
+
   // Share of the model's visible surface samples whose depth agrees with the frame's depth.
   double depthInlierShare(const sim::RgbdFrame& frame, sim::PartClass part_class,
                           const Eigen::Isometry3d& X_CO) const {
@@ -279,6 +451,10 @@ Tracker::Tracker(const std::string& models_dir, TrackerConfig config)
     for (const auto& face : impl_->models[i].faces)
       impl_->face_frames[i].push_back(faceFrame(face));
     impl_->samples[i] = sampleSurface(impl_->models[i]);
+    for (const auto& face : impl_->models[i].faces) {
+      const auto band = sampleEdgeBands(impl_->models[i], face, impl_->band_count[i]);
+      impl_->edge_bands[i].insert(impl_->edge_bands[i].end(), band.begin(), band.end());
+    }
     impl_->trackerFor(cls);  // load the ViSP model now, not in the first (timed) request
   }
 }
@@ -292,6 +468,14 @@ const ObjectModel& Tracker::model(sim::PartClass part_class) const {
 }
 
 const TrackerConfig& Tracker::config() const { return impl_->config; }
+
+EdgeDepthAgreement Tracker::edgeDepthAgreement(const sim::RgbdFrame& frame,
+                                               sim::PartClass part_class,
+                                               const Eigen::Isometry3d& X_CO) const {
+  const auto& K = frame.intrinsics;
+  if (frame.depth_m.size() != static_cast<std::size_t>(K.width) * K.height) return {};
+  return impl_->edgeDepthAgreement(frame, part_class, X_CO);
+}
 
 std::string Tracker::validateClicks(const sim::RgbdFrame& frame, sim::PartClass part_class,
                                     const std::vector<ImagePoint>& clicks) const {

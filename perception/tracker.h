@@ -73,6 +73,16 @@ struct TrackResult {
   bool accepted() const { return verdict == Verdict::kAccepted; }
 };
 
+/// How well the depth image bears out the model's outline at a pose: over each face edge the
+/// camera sees (points on the face 1.5-4.5 mm inside the edge), and each narrow face (points on
+/// its centre line, found within 3 mm), the share of those points whose depth agrees. A pose
+/// shifted across an edge with a depth step by 5 mm agrees on none of them there, however well
+/// the rest of the part fits; an edge without a depth step (a plate's 3 mm) always agrees.
+struct EdgeDepthAgreement {
+  double worst_share = 1.0;  // the least agreeing edge's share
+  int edges = 0;             // edges with enough points seen to judge
+};
+
 /// Estimates X_CO of a part of a known class from an RGB-D frame and the operator's clicks of the
 /// class's init points. Guarantees: never throws on bad clicks or lost tracking (the result says
 /// why); an accepted pose passed every check of `QualityGate`. Not thread-safe: one per run.
@@ -86,6 +96,12 @@ class Tracker {
 
   const ObjectModel& model(sim::PartClass part_class) const;
   const TrackerConfig& config() const;
+
+  /// The model's outline at X_CO against the frame's depth (same tolerance as the gate's depth
+  /// check); no edges when the frame has no depth. Not part of QualityGate: the self-initialiser
+  /// applies it to its own hypotheses, where no click ties the pose to the part.
+  EdgeDepthAgreement edgeDepthAgreement(const sim::RgbdFrame& frame, sim::PartClass part_class,
+                                        const Eigen::Isometry3d& X_CO) const;
 
   /// Checks the clicks alone: the number of init points, finite, inside the image, no two within
   /// 0.5 px (one point clicked twice). Returns an empty string when they are usable, else the

@@ -132,7 +132,7 @@ void TrayMap::clearPart(const Eigen::Isometry3d& X_WO, const ObjectModel& model,
   }
 }
 
-std::vector<TrayBlob> TrayMap::blobs() const {
+int TrayMap::label(std::vector<int>& labels) const {
   cv::Mat occupied(rows_, columns_, CV_8UC1, cv::Scalar(0));
   for (int row = 0; row < rows_; ++row) {
     for (int column = 0; column < columns_; ++column) {
@@ -142,15 +142,89 @@ std::vector<TrayBlob> TrayMap::blobs() const {
       }
     }
   }
-  cv::Mat labels;
-  const int count = cv::connectedComponents(occupied, labels, 4, CV_32S);
+  cv::Mat image;
+  const int count = cv::connectedComponents(occupied, image, 4, CV_32S);
+  labels.assign(image.begin<int>(), image.end<int>());
+  return count;
+}
+
+std::vector<int> TrayMap::regionLabels() const {
+  std::vector<int> labels;
+  label(labels);
+  return labels;
+}
+
+std::vector<TrayBlob> TrayMap::blobs() const {
+  std::vector<int> labels;
+  const int count = label(labels);
   std::vector<std::vector<int>> cells(count);
   for (int i = 0; i < rows_ * columns_; ++i) {
-    const int label = labels.at<int>(i / columns_, i % columns_);
-    if (label != 0) cells[label].push_back(i);
+    if (labels[i] != 0) cells[labels[i]].push_back(i);
   }
   const int max_hidden_steps =
       std::max(1, static_cast<int>(std::lround(config_.max_hidden_extent_m / config_.cell_m)));
+
+  // The components large enough to be a part, and the never-observed cells next to each, breadth
+  // first, as far as max_hidden_steps. Components that reach each other through never-observed
+  // cells only are joined (union-find): nothing seen separates them.
+  struct Component {
+    std::vector<int> cells, hidden;
+    bool unbounded = false;
+  };
+  std::vector<Component> components;
+  std::vector<int> component_of_label(count, -1);
+  for (int label = 1; label < count; ++label) {
+    if (static_cast<int>(cells[label].size()) < config_.min_blob_cells) continue;
+    component_of_label[label] = static_cast<int>(components.size());
+    components.push_back({std::move(cells[label]), {}, false});
+  }
+  std::vector<int> root(components.size());
+  for (std::size_t k = 0; k < root.size(); ++k) root[k] = static_cast<int>(k);
+  const auto find = [&](int k) {
+    while (root[k] != k) k = root[k] = root[root[k]];
+    return k;
+  };
+  const auto join = [&](int a, int b) { root[find(a)] = find(b); };
+  std::vector<int> visit_mark(static_cast<std::size_t>(rows_) * columns_, -1);
+  std::vector<int> hidden_owner(visit_mark.size(), -1);  // the first component that reached it
+  for (std::size_t k = 0; k < components.size(); ++k) {
+    const int self = static_cast<int>(k);
+    Component& component = components[k];
+    std::vector<int> frontier = component.cells;
+    for (const int i : frontier) visit_mark[i] = self;
+    for (int step = 0; step <= max_hidden_steps && !frontier.empty(); ++step) {
+      std::vector<int> next;
+      for (const int i : frontier) {
+        const int column = i % columns_, row = i / columns_;
+        const int neighbours[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+        for (const auto& n : neighbours) {
+          const int nc = column + n[0], nr = row + n[1];
+          if (nc < 0 || nr < 0 || nc >= columns_ || nr >= rows_) continue;  // the walls bound it
+          const int j = nr * columns_ + nc;
+          if (visit_mark[j] == self) continue;
+          if (observed_[j]) {
+            const int other = component_of_label[labels[j]];
+            if (other >= 0 && other != self) join(self, other);
+            continue;
+          }
+          if (step == max_hidden_steps) {
+            component.unbounded = true;
+            continue;
+          }
+          visit_mark[j] = self;
+          if (hidden_owner[j] < 0) {
+            hidden_owner[j] = self;
+          } else {
+            join(self, hidden_owner[j]);
+          }
+          next.push_back(j);
+        }
+      }
+      component.hidden.insert(component.hidden.end(), next.begin(), next.end());
+      frontier = std::move(next);
+    }
+  }
+
   const auto toPoint = [&](int i) {
     const Eigen::Vector2d c = cellCenter(i % columns_, i / columns_);
     return cv::Point2f(static_cast<float>(c.x()), static_cast<float>(c.y()));
@@ -160,16 +234,28 @@ std::vector<TrayBlob> TrayMap::blobs() const {
     const double a = rect.size.width + config_.cell_m, b = rect.size.height + config_.cell_m;
     return std::pair{std::max(a, b), std::min(a, b)};
   };
-  std::vector<int> visit_mark(static_cast<std::size_t>(rows_) * columns_, 0);
-  std::vector<TrayBlob> blobs;
-  for (int label = 1; label < count; ++label) {
-    if (static_cast<int>(cells[label].size()) < config_.min_blob_cells) continue;
+  std::vector<std::uint8_t> hidden_taken(visit_mark.size(), 0);
+  const auto makeBlob = [&](const std::vector<int>& members) {
     TrayBlob blob;
+    blob.joined = members.size() > 1;
     std::vector<cv::Point2f> points;
-    for (const int i : cells[label]) {
-      points.push_back(toPoint(i));
-      blob.cell_heights_m.push_back(height_m_[i]);
+    std::vector<int> hidden;
+    bool unbounded = false;
+    for (const int k : members) {
+      for (const int i : components[k].cells) {
+        points.push_back(toPoint(i));
+        blob.cell_heights_m.push_back(height_m_[i]);
+      }
+      // Cells several members reached count once, and none the members themselves hold.
+      for (const int i : components[k].hidden) {
+        if (hidden_taken[i] == 0) {
+          hidden_taken[i] = 1;
+          hidden.push_back(i);
+        }
+      }
+      unbounded = unbounded || components[k].unbounded;
     }
+    for (const int i : hidden) hidden_taken[i] = 0;
     std::sort(blob.cell_heights_m.begin(), blob.cell_heights_m.end());
     blob.top_height_m = blob.cell_heights_m.back();
     blob.cell_area_m2 = config_.cell_m * config_.cell_m;
@@ -186,33 +272,6 @@ std::vector<TrayBlob> TrayMap::blobs() const {
       blob.corners_W.push_back(blob.center_W + sa * blob.length_m * along +
                                sb * blob.width_m * across);
     }
-
-    // The never-observed cells next to the blob, breadth first, as far as max_hidden_steps.
-    std::vector<int> frontier = cells[label];
-    for (const int i : frontier) visit_mark[i] = label;
-    bool unbounded = false;
-    std::vector<int> hidden;
-    for (int step = 0; step <= max_hidden_steps && !frontier.empty(); ++step) {
-      std::vector<int> next;
-      for (const int i : frontier) {
-        const int column = i % columns_, row = i / columns_;
-        const int neighbours[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-        for (const auto& n : neighbours) {
-          const int nc = column + n[0], nr = row + n[1];
-          if (nc < 0 || nr < 0 || nc >= columns_ || nr >= rows_) continue;  // the walls bound it
-          const int j = nr * columns_ + nc;
-          if (observed_[j] || visit_mark[j] == label) continue;
-          if (step == max_hidden_steps) {
-            unbounded = true;
-            continue;
-          }
-          visit_mark[j] = label;
-          next.push_back(j);
-        }
-      }
-      hidden.insert(hidden.end(), next.begin(), next.end());
-      frontier = std::move(next);
-    }
     blob.complete = hidden.empty();
     if (unbounded) {
       blob.max_length_m = blob.max_width_m = std::numeric_limits<double>::infinity();
@@ -225,7 +284,17 @@ std::vector<TrayBlob> TrayMap::blobs() const {
       blob.max_length_m = max_length;
       blob.max_width_m = max_width;
     }
-    blobs.push_back(std::move(blob));
+    return blob;
+  };
+
+  std::vector<TrayBlob> blobs;
+  std::vector<std::vector<int>> groups(components.size());
+  for (std::size_t k = 0; k < components.size(); ++k) {
+    blobs.push_back(makeBlob({static_cast<int>(k)}));
+    groups[find(static_cast<int>(k))].push_back(static_cast<int>(k));
+  }
+  for (const std::vector<int>& group : groups) {
+    if (group.size() > 1) blobs.push_back(makeBlob(group));
   }
   std::sort(blobs.begin(), blobs.end(), [](const TrayBlob& x, const TrayBlob& y) {
     return x.length_m * x.width_m > y.length_m * y.width_m;

@@ -37,6 +37,10 @@ struct TrayBlob {
   double max_length_m = 0.0;
   double max_width_m = 0.0;
   bool complete = false;  // every cell around it was seen as floor: its extent is known
+  /// Several blobs that only never-observed cells separate (a bracket's leg cut from its base by
+  /// the leg's own shadow, touching parts in each other's shadow), taken as one; each of them is
+  /// also a blob of its own.
+  bool joined = false;
   std::vector<Eigen::Vector2d> corners_W;  // the rectangle's four corners
   std::vector<float> cell_heights_m;       // of its cells, ascending
   double cell_area_m2 = 0.0;
@@ -67,7 +71,8 @@ class TrayMap {
   /// floor until they are seen again.
   void clearPart(const Eigen::Isometry3d& X_WO, const ObjectModel& model, double margin_m);
 
-  /// The blobs of the map, largest first.
+  /// The blobs of the map, largest first: its connected regions, and each group of regions that
+  /// reach each other through never-observed cells only (TrayBlob::joined).
   std::vector<TrayBlob> blobs() const;
 
   /// How much never-observed floor the camera at X_WC would see (within the image shrunk by
@@ -79,6 +84,12 @@ class TrayMap {
   /// outside the mapped floor.
   std::optional<double> heightAt(const Eigen::Vector2d& p_W) const;
 
+  /// Per cell (row-major, rows along +y), the connected region of cells higher than the occupied
+  /// height it belongs to (4-connected, as blobs() joins them), 0 for the others.
+  std::vector<int> regionLabels() const;
+  /// The cell at p_W, an index into regionLabels(): -1 outside the mapped floor.
+  int cellIndex(const Eigen::Vector2d& p_W) const { return index(p_W); }
+
   double observedFraction() const;
   const TrayFloor& floor() const { return floor_; }
   double cellSize() const { return config_.cell_m; }
@@ -87,6 +98,8 @@ class TrayMap {
 
  private:
   int index(const Eigen::Vector2d& p_W) const;  // -1 outside the mapped floor
+  // The regions of occupied cells, per cell (0: none); returns their count plus one.
+  int label(std::vector<int>& labels) const;
   Eigen::Vector2d cellCenter(int column, int row) const;
 
   TrayFloor floor_;

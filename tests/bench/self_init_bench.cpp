@@ -3,7 +3,9 @@
 // every class: any yaw, a neighbour of another class beside it (1-4 cm away), parts near the
 // image's edge, the camera 0.6-1.0 m above the tray looking down obliquely as from a view point.
 // Success: accepted within 5 mm / 2 deg of the asked part. False accept: accepted as any other
-// pose (wrong class, wrong part pose, or more than 5 mm / 2 deg off).
+// pose (wrong class, wrong part pose, or more than 5 mm / 2 deg off). EVB_BENCH_VERBOSE=1 prints
+// every view; for a miss or a false accept also the map's blobs, the hypotheses' errors and where
+// the tracker went, from the ground truth (scoring only).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -108,13 +110,17 @@ SelfInitView randomView(TrayScene& scene, const perception::ObjectModel& model,
 }  // namespace
 
 void runSelfInitBench(const Options& options, std::vector<Figure>& figures) {
-  const int views_per_class = options.quick ? 8 : 60;
+  // Other view streams for checking that a change is not fitted to these views:
+  // EVB_SELF_INIT_SEED (default 43) and EVB_SELF_INIT_VIEWS (per class).
+  const char* seed_env = std::getenv("EVB_SELF_INIT_SEED");
+  const char* views_env = std::getenv("EVB_SELF_INIT_VIEWS");
+  const int views_per_class = views_env != nullptr ? std::atoi(views_env) : options.quick ? 8 : 60;
   perception::Tracker tracker(perception::defaultModelsDir(options.source_root));
   perception::SelfInitializer self_init(tracker);
   TrayScene scene(41, options.source_root);
   std::vector<const perception::ObjectModel*> models;
   for (const auto cls : sim::kAllPartClasses) models.push_back(&tracker.model(cls));
-  std::mt19937_64 rng(43);
+  std::mt19937_64 rng(seed_env != nullptr ? std::strtoull(seed_env, nullptr, 10) : 43);
   const perception::TrayFloor floor{Eigen::Vector2d::Zero(), {1.6, 1.2}, TrayScene::kFloorZ};
   constexpr double kMaxTransM = 0.005, kMaxRotRad = 2.0 * M_PI / 180.0;
 
@@ -132,6 +138,76 @@ void runSelfInitBench(const Options& options, std::vector<Figure>& figures) {
       const perception::SelfInitResult r =
           self_init.initialise(v.view.frame, v.view.X_WC, map, cls);
       ms.push_back(r.elapsed_ms);
+      const bool verbose = std::getenv("EVB_BENCH_VERBOSE") != nullptr;
+      // Scoring only: the map's blobs, the parts and the hypotheses' errors to the asked part.
+      const auto describe = [&] {
+        for (const auto& b : map.blobs()) {
+          std::fprintf(
+              stderr,
+              "    blob at %.3f %.3f %.0f x %.0f mm (max %.0f x %.0f) top %.1f mm yaw %.0f "
+              "%s\n",
+              b.center_W.x(), b.center_W.y(), 1e3 * b.length_m, 1e3 * b.width_m,
+              1e3 * b.max_length_m, 1e3 * b.max_width_m, 1e3 * b.top_height_m,
+              b.yaw_rad * 180 / M_PI, perception::blobMayHold(b, model, models) ? "may hold" : "");
+        }
+        for (const auto& part : v.parts) {
+          std::fprintf(stderr, "    part %s at %.3f %.3f yaw %.1f\n",
+                       std::string(sim::toString(part.part_class)).c_str(), part.X_WO(0, 3),
+                       part.X_WO(1, 3), std::atan2(part.X_WO(1, 0), part.X_WO(0, 0)) * 180 / M_PI);
+        }
+        for (const auto& h : self_init.hypotheses(map, cls)) {
+          const auto e = perception::poseError(model, h.X_WO, v.parts[0].X_WO);
+          std::fprintf(stderr,
+                       "    hyp at %.3f %.3f yaw %.1f agree %.3f seen %.2f continued %d: %.1f mm "
+                       "%.1f deg\n",
+                       h.X_WO(0, 3), h.X_WO(1, 3),
+                       std::atan2(h.X_WO(1, 0), h.X_WO(0, 0)) * 180 / M_PI, h.map_agreement,
+                       h.observed_share, h.continued_sides, 1e3 * e[0], e[1] * 180 / M_PI);
+        }
+        if (r.tracked > 0) {
+          // The tracked pose's offset in the true part's frame (over the model's symmetries).
+          const Eigen::Isometry3d X_WO_tracked = v.view.X_WC * r.track.X_CO;
+          for (const auto& S : model.symmetries) {
+            const Eigen::Vector3d d = (v.parts[0].X_WO * S).inverse() * X_WO_tracked.translation();
+            std::fprintf(stderr, "    tracked offset in the part's frame: %.1f %.1f %.1f mm\n",
+                         1e3 * d.x(), 1e3 * d.y(), 1e3 * d.z());
+          }
+          for (std::size_t k = 1; k < v.parts.size(); ++k) {
+            const Eigen::Vector3d d = v.parts[0].X_WO.inverse() * v.parts[k].X_WO.translation();
+            std::fprintf(stderr, "    neighbour in the part's frame: %.0f %.0f mm\n", 1e3 * d.x(),
+                         1e3 * d.y());
+          }
+        }
+        const auto& t = r.track;
+        std::fprintf(stderr,
+                     "    track: proj %.1f deg edges %d/%d (%.2f) depth %.2f click %.1f px %s\n",
+                     t.projection_error_deg, t.valid_edges, t.total_edges, t.valid_edge_share,
+                     t.depth_inlier_share, t.click_residual_px, t.reason.c_str());
+      };
+      if (verbose && !r.accepted) {
+        // Scoring only: how near the map's best hypothesis came to the truth, and its rank.
+        const auto hyps = self_init.hypotheses(map, cls);
+        double best_mm = 1e9, best_deg = 1e9;
+        int best_rank = -1;
+        for (std::size_t k = 0; k < hyps.size(); ++k) {
+          const auto e = perception::poseError(model, hyps[k].X_WO, v.parts[0].X_WO);
+          if (e[0] + 0.1 * e[1] < 1e-3 * best_mm + 0.1 * best_deg * M_PI / 180.0) {
+            best_mm = 1e3 * e[0];
+            best_deg = e[1] * 180.0 / M_PI;
+            best_rank = static_cast<int>(k);
+          }
+        }
+        std::fprintf(
+            stderr,
+            "%-15s MISS%s%s yaw %.0f nearest hyp #%d %.1f mm %.1f deg; %d hyp %d tracked "
+            "%s\n",
+            std::string(sim::toString(cls)).c_str(), v.whole_in_view ? "" : " (edge)",
+            with_neighbour ? " (neighbour)" : "",
+            std::fmod(std::atan2(v.parts[0].X_WO(1, 0), v.parts[0].X_WO(0, 0)) * 180 / M_PI + 360.0,
+                      360.0),
+            best_rank, best_mm, best_deg, r.hypotheses, r.tracked, r.reason.c_str());
+        describe();
+      }
       if (v.whole_in_view)
         ++whole;
       else
@@ -153,11 +229,15 @@ void runSelfInitBench(const Options& options, std::vector<Figure>& figures) {
         trans_mm.push_back(1e3 * error[0]);
         rot_deg.push_back(error[1] * 180.0 / M_PI);
       }
-      if (std::getenv("EVB_BENCH_VERBOSE") != nullptr) {
-        std::fprintf(stderr, "%-15s %s%s err %.2f mm %.2f deg %d hyp %d tracked %.1f ms %s\n",
+      if (verbose) {
+        std::fprintf(stderr,
+                     "%-15s %s%s%s err %.2f mm %.2f deg edge depth %.2f (%d) %d hyp %d tracked "
+                     "%.1f ms %s\n",
                      std::string(sim::toString(cls)).c_str(), right ? "ok " : "WRONG",
-                     v.whole_in_view ? "" : " (edge)", 1e3 * error[0], error[1] * 180 / M_PI,
-                     r.hypotheses, r.tracked, r.elapsed_ms, r.reason.c_str());
+                     v.whole_in_view ? "" : " (edge)", with_neighbour ? " (neighbour)" : "",
+                     1e3 * error[0], error[1] * 180 / M_PI, r.edge_depth.worst_share,
+                     r.edge_depth.edges, r.hypotheses, r.tracked, r.elapsed_ms, r.reason.c_str());
+        if (!right) describe();
       }
     }
   }

@@ -216,5 +216,77 @@ TEST_F(SelfInitializerTest, BracketsInAGridOneCentimetreApartAreFoundOneByOne) {
   }
 }
 
+TEST_F(SelfInitializerTest, ABracketSeenFromBehindItsLegIsFound) {
+  // From the leg's outer side the leg's shadow hides the floor of the base along the fold: the map
+  // shows the leg and the base as two regions, which the map joins into one blob.
+  for (const double yaw_deg : {0.0, 63.0, 151.0}) {
+    SCOPED_TRACE(yaw_deg);
+    const Eigen::Isometry3d X_WO = flatPose(0.1, -0.05, TrayScene::kFloorZ, yaw_deg * kDeg);
+    const Eigen::Vector3d outward = X_WO.linear() * Eigen::Vector3d(0.0, -1.0, 0.0);
+    const Eigen::Vector3d at = X_WO.translation();
+    const Eigen::Isometry3d X_WC = lookAt(at + 0.3 * outward + Eigen::Vector3d(0, 0, 0.7), at);
+    const std::vector<PlacedPart> parts{{sim::PartClass::kLBracket, X_WO}};
+    const Outcome out = run(parts, X_WC, sim::PartClass::kLBracket);
+    ASSERT_TRUE(out.result.accepted) << out.result.reason;
+    const auto e = errorToNearest(parts, sim::PartClass::kLBracket, out.result.X_WO);
+    EXPECT_LT(e[0], 0.003);
+    EXPECT_LT(e[1], rotationTolerance(sim::PartClass::kLBracket));
+  }
+}
+
+TEST_F(SelfInitializerTest, APartOneCentimetreFromANeighbourIsFoundNotPulledOntoIt) {
+  // A neighbour's edge 1-1.5 cm away lies within the moving edges' search: unmasked, the tracker
+  // can settle 5-10 mm off, on the neighbour's side (the bench's views). (A bracket 1 cm from a
+  // module's side merges with it into one blob in which it lies at no corner: no hypothesis, not
+  // yet handled.)
+  const struct {
+    sim::PartClass part, neighbour;
+    double across_m;  // between their centres
+  } cases[] = {
+      {sim::PartClass::kBatteryModule, sim::PartClass::kCoverPlateA, 0.1115 + 0.01 + 0.175},
+      {sim::PartClass::kLBracket, sim::PartClass::kCoverPlateB, 0.03 + 0.01 + 0.125},
+      {sim::PartClass::kLBracket, sim::PartClass::kBatteryModule, -(0.03 + 0.015 + 0.1115)}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(std::string(sim::toString(c.part)) + " beside " +
+                 std::string(sim::toString(c.neighbour)));
+    const double yaw = 35.0 * kDeg;
+    const Eigen::Vector2d across(-std::sin(yaw), std::cos(yaw));
+    const Eigen::Vector2d p = Eigen::Vector2d(0.0, 0.0) + c.across_m * across;
+    const std::vector<PlacedPart> parts{
+        {c.part, flatPose(0.0, 0.0, TrayScene::kFloorZ, yaw)},
+        {c.neighbour, flatPose(p.x(), p.y(), TrayScene::kFloorZ, yaw)}};
+    const Outcome out = run(parts, cameraAbove(0.0, 0.0, 0.8), c.part);
+    ASSERT_TRUE(out.result.accepted) << out.result.reason;
+    const auto e = errorToNearest(parts, c.part, out.result.X_WO);
+    EXPECT_LT(e[0], 0.003);
+    EXPECT_LT(e[1], rotationTolerance(c.part));
+  }
+}
+
+TEST_F(SelfInitializerTest, APoseShiftedAcrossAnEdgeFailsTheOutlineDepthCheck) {
+  // The check behind self-initialisation's last test: the true pose agrees along every edge, the
+  // same pose shifted across the long side disagrees along one of them. A module's 35 mm sides
+  // tell 6 mm; a bracket's 4 mm leg top, searched within 3 mm for the tracker's few millimetres
+  // of error on it, only 10 mm (its leg's side face lies within the depth tolerance nearer).
+  for (const auto cls : {sim::PartClass::kBatteryModule, sim::PartClass::kLBracket}) {
+    SCOPED_TRACE(sim::toString(cls));
+    const double detected = cls == sim::PartClass::kLBracket ? 0.01 : 0.006;
+    const Eigen::Isometry3d X_WO = flatPose(0.05, 0.0, TrayScene::kFloorZ, 0.4);
+    const Eigen::Isometry3d X_WC = cameraAbove(0.05, 0.0);
+    const test::TrayView view = scene_.render({{cls, X_WO}}, X_WC);
+    const EdgeDepthAgreement right =
+        tracker_.edgeDepthAgreement(view.frame, cls, X_WC.inverse() * X_WO);
+    EXPECT_GE(right.edges, 1);
+    EXPECT_GE(right.worst_share, self_init_.config().min_edge_depth_share);
+    for (const double shift : {-detected, detected}) {
+      SCOPED_TRACE(shift);
+      const Eigen::Isometry3d shifted = X_WO * Eigen::Translation3d(0.0, shift, 0.0);
+      const EdgeDepthAgreement wrong =
+          tracker_.edgeDepthAgreement(view.frame, cls, X_WC.inverse() * shifted);
+      EXPECT_LT(wrong.worst_share, self_init_.config().min_edge_depth_share) << wrong.edges;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace evb::perception

@@ -149,5 +149,28 @@ TEST_F(TrayMapTest, ADepthImageOfTheWrongSizeIsRefusedWithBothSizes) {
   }
 }
 
+TEST_F(TrayMapTest, ABracketCutByItsLegsShadowIsAlsoOneJoinedBlob) {
+  // Seen from the leg's outer side, the leg hides the base along the fold: leg and base are two
+  // regions with only never-observed cells between them, and one joined blob of the bracket's size.
+  const auto bracket = sim::PartClass::kLBracket;
+  const TrayMap map =
+      mapOf({{bracket, flatPose(0.1, -0.05, TrayScene::kFloorZ, 0.0)}},
+            lookAt({0.1, -0.35, TrayScene::kFloorZ + 0.7}, {0.1, -0.05, TrayScene::kFloorZ}));
+  const std::vector<TrayBlob> blobs = map.blobs();
+  int joined = 0;
+  for (const TrayBlob& blob : blobs) {
+    if (!blob.joined) {
+      EXPECT_FALSE(blobMayHold(blob, model(bracket), model_pointers_));
+      continue;
+    }
+    ++joined;
+    EXPECT_TRUE(blobMayHold(blob, model(bracket), model_pointers_));
+    EXPECT_NEAR(blob.length_m, 0.15, 0.012);
+    EXPECT_NEAR(blob.width_m, 0.06, 0.012);
+  }
+  EXPECT_EQ(joined, 1);
+  EXPECT_EQ(blobs.size(), 3U);
+}
+
 }  // namespace
 }  // namespace evb::perception
