@@ -295,9 +295,42 @@ constexpr double kPlaceBackOff_m = 0.8;
 // A base pose beside the bin, arm side towards it and the shoulder level with its centre: of the
 // four faces the one free (with room to back away), reachable and nearest to the table's centre
 // (the shortest drives).
+// Whether a part carried on the arm side of a base at `pose` stays clear of the workspace walls
+// and the static bodies. The robot drives to the bin with the part where the grasp left it: the
+// cup in front of the shoulder (the candidate nearest a part has it within half the candidates'
+// spacing sideways, 0.2 m to the arm's reach ahead), the part around the cup out to its
+// half-diagonal.
+bool carriedPartClear(const sim::Scenario& s, const CellGeometry& cell, const sim::Pose2& pose,
+                      double part_radius_m, const CellPosesOptions& options) {
+  const double side = 0.5 * options.candidate_spacing_m, reach = options.max_grasp_reach_m;
+  const double far = std::sqrt(std::max(0.0, reach * reach - side * side));
+  const Eigen::Vector2d cups_B[] = {
+      {-side, -0.2}, {side, -0.2}, {-side, -far}, {side, -far}, {0.0, -reach}};
+  const Eigen::Vector2d shoulder = cell.shoulderAt(pose);
+  const Eigen::Rotation2Dd R_WB(pose.yaw);
+  for (const Eigen::Vector2d& cup_B : cups_B) {
+    for (int k = 0; k < 16; ++k) {
+      const double a = k * M_PI / 8.0;
+      const Eigen::Vector2d p_B = cup_B + part_radius_m * Eigen::Vector2d(std::cos(a), std::sin(a));
+      const Eigen::Vector2d p = shoulder + R_WB * p_B;
+      if ((p.array() < s.workspace_min_m.array()).any() ||
+          (p.array() > s.workspace_max_m.array()).any()) {
+        return false;
+      }
+      for (const sim::StaticBodySpec& body : s.static_bodies) {
+        for (const sim::StaticBox& box : body.boxes) {
+          const Eigen::Vector2d d = Eigen::Rotation2Dd(-box.yaw_rad) * (p - box.center_m.head<2>());
+          if ((d.array().abs() <= 0.5 * box.size_m.head<2>().array()).all()) return false;
+        }
+      }
+    }
+  }
+  return true;
+}
+
 sim::NamedBasePose computePlacePose(const sim::Scenario& s, const sim::RobotModel& robot,
                                     CellGeometry& cell, const sim::BinSpec& bin, std::size_t index,
-                                    const CellPosesOptions& options) {
+                                    double part_radius_m, const CellPosesOptions& options) {
   const double half_base_y = 0.5 * robot.footprint_m().y();
   const Eigen::Vector2d c(bin.pose.x, bin.pose.y);
   const ArmConfig q_look = sim::toArmConfig(s.look_at_table_rad);
@@ -327,6 +360,12 @@ sim::NamedBasePose computePlacePose(const sim::Scenario& s, const sim::RobotMode
       free = s.baseFootprintProblem(moved, robot.footprint_m()).empty();
     }
     if (!free) continue;
+    if (!carriedPartClear(s, cell, pose, part_radius_m, options)) {
+      why = "no free face leaves room for a carried part (up to " +
+            fixed(options.max_grasp_reach_m + part_radius_m, 2) +
+            " m ahead of the shoulder) clear of the walls and static bodies";
+      continue;
+    }
     if ((cell.shoulderAt(pose) - c).norm() > options.max_place_reach_m) {
       why = "the arm does not reach the bin's centre from any free side";
       continue;
@@ -441,15 +480,22 @@ CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robo
            "no base pose beside the long sides is free and reaches the tray floor");
     }
   }
-  if (summary.view_points || summary.candidate_base_poses) {
-    const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
-    if (summary.view_points) checkPartsInView(s, robot, catalog);
-    if (summary.candidate_base_poses) checkPartsNearCandidates(s, catalog, cell, options);
+  const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
+  if (summary.view_points) checkPartsInView(s, robot, catalog);
+  if (summary.candidate_base_poses) checkPartsNearCandidates(s, catalog, cell, options);
+  // The farthest a carried part reaches from the shoulder: a grasp at full reach, plus the
+  // largest footprint half-diagonal of the catalogue (not only of the parts present, so that the
+  // poses of a cell do not change with its parts).
+  double part_radius = 0.0;
+  for (const sim::PartClass part_class : sim::kAllPartClasses) {
+    const sim::PartClassSpec& spec = catalog.at(part_class);
+    part_radius =
+        std::max(part_radius, 0.5 * (spec.bbox_max_O_m - spec.bbox_min_O_m).head<2>().norm());
   }
   for (std::size_t i = 0; i < s.bins.size(); ++i) {
     sim::BinSpec& bin = s.bins[i];
     if (!bin.place_pose_id.empty()) continue;
-    sim::NamedBasePose place = computePlacePose(s, robot, cell, bin, i, options);
+    sim::NamedBasePose place = computePlacePose(s, robot, cell, bin, i, part_radius, options);
     if (s.view_points.count(place.id) || s.candidate_base_poses.count(place.id)) {
       place.id = "place_" + bin.id;  // a hand-written pose already has the class's name
     }

@@ -19,7 +19,7 @@ function(evb_add_test_suite name label)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(suite bt sim perception planning skills mission server e2e durability fuzz cluster browser)
+foreach(suite bt sim perception planning skills mission server cli e2e durability fuzz cluster browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
     add_subdirectory(${suite})
   endif()

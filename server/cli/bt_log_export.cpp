@@ -16,6 +16,7 @@
 #include "bt/factory.h"
 #include "bt/skills/skills.h"
 #include "bt/tree.h"
+#include "server/cli/scenario_generator.h"
 #include "server/mission/groot_tree.h"
 #include "server/store/results_store.h"
 #include "sim/scenario.h"
@@ -49,8 +50,10 @@ void loadTree(LoadedTree& loaded, const std::string& run_id, const std::string& 
               const std::string& source_root) {
   sim::Scenario scenario;
   try {
-    scenario =
-        sim::loadScenario(sim::scenarioPath(scenario_name, source_root), source_root + "/assets");
+    // A run of gen:S recorded its layout by that name; it is generated again to find the tree.
+    scenario = sim::loadScenario(
+        sim::scenarioPath(scenarioFileFor(scenario_name, source_root), source_root),
+        source_root + "/assets");
   } catch (const std::exception& e) {
     throw ExportError("run " + run_id + ": its scenario '" + scenario_name +
                       "' no longer loads: " + e.what());

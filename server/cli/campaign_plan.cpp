@@ -254,18 +254,15 @@ CampaignPlan parseCampaignPlan(const std::string& text, const std::string& path,
       if (!scenario_labels.insert(choice.label).second) {
         locate.fail(pointer, "scenario '" + choice.label + "' is listed twice", value);
       }
-      // Loaded once here, so that a broken layout stops the plan rather than its trials.
-      try {
-        sim::loadScenario(sim::scenarioPath(choice.path, source_root), source_root + "/assets");
-      } catch (const std::exception& error) {
-        // A build without generated layouts looks for gen:S as a shipped file, which is not there.
-        if (choice.path.rfind(kGenPrefix, 0) == 0 &&
-            !fs::exists(sim::scenarioPath(choice.path, source_root))) {
-          locate.fail(pointer,
-                      "'" + name + "': generated scenarios are not available in this build", value);
+      // Loaded once here, so that a broken layout stops the plan rather than its trials. A
+      // generated layout is checked as it is made, when the campaign writes it into its folder.
+      if (choice.path.rfind(kGenPrefix, 0) != 0) {
+        try {
+          sim::loadScenario(sim::scenarioPath(choice.path, source_root), source_root + "/assets");
+        } catch (const std::exception& error) {
+          locate.fail(pointer, "scenario '" + choice.label + "' does not load: " + error.what(),
+                      value);
         }
-        locate.fail(pointer, "scenario '" + choice.label + "' does not load: " + error.what(),
-                    value);
       }
       scenarios.push_back(choice);
     }

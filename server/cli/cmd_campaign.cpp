@@ -11,11 +11,14 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
 #include <thread>
 
 #include "server/cli/campaign.h"
 #include "server/cli/campaign_plan.h"
 #include "server/cli/commands.h"
+#include "server/cli/scenario_generator.h"
 
 namespace evb::server {
 namespace {
@@ -207,8 +210,33 @@ int runCampaign(const CampaignOptions& o, const GlobalOptions& globals) {
     }
     return 0;
   }
+  // Generated layouts (gen:S) live in the campaign's folder, which the Slurm nodes see: the
+  // trials name DIR/scenarios/gen_S.json (campaign.json records it), and the files are written
+  // once the folder is known to be this campaign's.
+  const std::string layouts_dir = (fs::path(o.dir) / "scenarios").string();
+  std::set<std::uint64_t> layouts;
+  for (CampaignTrial& trial : plan.trials) {
+    if (const std::optional<std::uint64_t> seed = generatedLayoutSeed(trial.scenario_path)) {
+      trial.scenario_path = generatedScenarioPath(*seed, layouts_dir);
+      layouts.insert(*seed);
+    }
+  }
   CampaignManifest manifest =
       prepareCampaignFolder(plan, o.dir, globals.source_root, selfExecutable());
+  if (!layouts.empty()) {
+    const ScenarioGenerator generator(globals.source_root);
+    for (std::uint64_t seed : layouts) {
+      bool kept = false;
+      const std::string path =
+          writeGeneratedScenario(generator, seed, layouts_dir, /*replace_other=*/false, &kept);
+      if (kept) {
+        std::fprintf(stderr,
+                     "evbsort campaign: %s is kept: this build generates seed %llu differently, "
+                     "and the campaign's trials run on the layout they began with\n",
+                     path.c_str(), static_cast<unsigned long long>(seed));
+      }
+    }
+  }
   std::vector<int> missing;
   int ended = 0;
   for (int k = 0; k < static_cast<int>(manifest.chunks.size()); ++k) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "server/cli/commands.h"
+#include "server/cli/scenario_generator.h"
 #include "sim/occupancy_map_builder.h"
 #include "sim/occupancy_map_io.h"
 #include "sim/scenario.h"
@@ -25,7 +26,9 @@ void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   auto options = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand(
       "map", "Write the occupancy map of a scenario's static scene (map_server PGM + YAML)");
-  command->add_option("--scenario", options->scenario, "case_a, case_b, mini or a scenario PATH")
+  command
+      ->add_option("--scenario", options->scenario,
+                   "case_a, case_b, mini, a scenario PATH or gen:S")
       ->required();
   command->add_option("--out", options->out, "YAML file to write; the .pgm goes beside it")
       ->capture_default_str();
@@ -36,7 +39,8 @@ void addMapCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
       ->capture_default_str();
   command->callback([&globals, &action, options] {
     action = [&globals, options]() -> int {
-      const std::string path = sim::scenarioPath(options->scenario, globals.source_root);
+      const std::string path = sim::scenarioPath(
+          scenarioFileFor(options->scenario, globals.source_root), globals.source_root);
       const sim::Scenario scenario = sim::loadScenario(path, globals.source_root + "/assets");
       sim::SceneGeometry scene;
       scene.bodies = sim::staticSceneBodies(scenario);

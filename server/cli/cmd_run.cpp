@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "server/cli/commands.h"
+#include "server/cli/scenario_generator.h"
 #include "server/cli/trial_pool.h"
 #include "server/mission/mission_report.h"
 #include "server/mission/run.h"
@@ -103,6 +104,8 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   sim::TrialProfile main_profile;
   const sim::ProfileRecording main_recording(profile ? &main_profile : nullptr);
   std::vector<sim::TrialProfile> profiles(static_cast<std::size_t>(options.trials));
+  // gen:S, a generated layout, is written to a file for the trials to load; stored as "gen:S".
+  const std::string scenario = scenarioFileFor(options.scenario, globals.source_root);
   ResultsStore store(options.db_path);
   RunRecord record;
   record.scenario = options.scenario;
@@ -126,7 +129,7 @@ int runTrials(const RunOptions& options, const GlobalOptions& globals) {
   run.record = record;
   for (int index = 0; index < options.trials; ++index) {
     RunConfig config;
-    config.scenario = options.scenario;
+    config.scenario = scenario;
     config.seed = options.seed + static_cast<std::uint64_t>(index);
     config.operator_mode = *operator_mode;
     config.operator_fault_probability = options.operator_faults;
@@ -189,7 +192,10 @@ void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action) 
   auto options = std::make_shared<RunOptions>();
   CLI::App* command = app.add_subcommand(
       "run", "Run headless trials, the robot alone or with the simulated person");
-  command->add_option("--scenario", options->scenario, "case_a, case_b, mini, or a scenario path")
+  command
+      ->add_option(
+          "--scenario", options->scenario,
+          "case_a, case_b, mini, a scenario path, or gen:S (the generated layout of seed S)")
       ->capture_default_str();
   command->add_option("--trials", options->trials, "Number of trials (seeds S, S+1, ...)")
       ->capture_default_str();

@@ -24,6 +24,7 @@ void addRunsCommand(CLI::App& app, const GlobalOptions& globals, Action& action)
 void addRunCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addReportCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 void addCampaignCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
+void addScenarioCommand(CLI::App& app, const GlobalOptions& globals, Action& action);
 
 /// The table (or JSON) of `evbsort report DB --by FIELDS [--plot DIR]`; returns the exit code.
 int printStoreReport(const std::string& db, const std::string& by, bool as_json,

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   evb::server::addRunsCommand(app, globals, action);
   evb::server::addReportCommand(app, globals, action);
   evb::server::addCampaignCommand(app, globals, action);
+  evb::server::addScenarioCommand(app, globals, action);
 
   try {
     app.parse(argc, argv);

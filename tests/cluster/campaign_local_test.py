@@ -80,7 +80,12 @@ def main():
         refused(work, "seeds.json", '{"scenarios": ["mini"], "seeds": ["5-2"]}', "/seeds/0")
         refused(work, "tree.json", '{"scenarios": ["mini"], "seeds": [1], "trees": ["no.xml"]}',
                 "/trees/0", "no tree file 'no.xml'")
-        refused(work, "gen.json", '{"scenarios": ["gen:1-3"], "seeds": [1]}', "/scenarios/0")
+        refused(work, "gen.json", '{"scenarios": ["gen:3-1"], "seeds": [1]}', "/scenarios/0",
+                "S1 <= S2")
+        gen = write(os.path.join(work, "gen_ok.json"), '{"scenarios": ["gen:5-6"], "seeds": [1]}')
+        dry = evbsort(["campaign", gen, "--dry-run"])
+        check(dry.returncode == 0 and "scenario gen:5," in dry.stdout
+              and "scenario gen:6," in dry.stdout, f"generated layouts dry run: {dry.stdout}")
         refused(work, "json.json", '{"scenarios": ["mini"],, "seeds": [1]}', "not JSON", "line 1")
 
         # A variant of the shipped tree that collects the L-brackets only.

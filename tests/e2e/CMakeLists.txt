@@ -10,6 +10,14 @@ evb_add_test_suite(evb_world_robot_tests e2e
   SOURCES nav_world_test.cpp scenario_reach_test.cpp grasp_world_test.cpp search_world_test.cpp
   LIBS evb_mission evb_sim)
 
+# A generated layout (server/cli's generator) with computed poses, run to the end.
+if(TARGET evb_scenario_gen)
+  evb_add_test_suite(evb_generated_run_tests e2e
+    TIMEOUT 900
+    SOURCES generated_layout_run_test.cpp
+    LIBS evb_mission evb_scenario_gen)
+endif()
+
 # Parallel trials: `evbsort run --jobs 2` records what `--jobs 1` records for the same seeds.
 if(TARGET evbsort)
   find_package(Python3 REQUIRED COMPONENTS Interpreter)
