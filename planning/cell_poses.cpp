@@ -408,27 +408,44 @@ void checkCoverage(const sim::Scenario& s, const std::vector<ViewFootprint>& foo
   }
 }
 
-// Every part whole in some view point's image, 1 cm inside it (7 px at the viewing height: the
-// tracker's init points must lie 4 px inside the image): a part no image shows whole is never
-// detected.
-constexpr double kInViewMargin_m = 0.01;
+// Every part whole in some view point's image: each corner of its bounding box, its top as well as
+// its bottom (a tall part's top reaches farther out in the image than its footprint), 8 px
+// inside the image: the tracker's init points must lie 4 px inside, and the estimate the robot
+// starts from is a few pixels off. A part no image shows whole is never detected.
+constexpr double kInViewMarginPx = 8.0;
 
 void checkPartsInView(const sim::Scenario& s, const sim::RobotModel& robot,
                       const sim::PartCatalog& catalog) {
-  const std::vector<ViewFootprint> footprints = viewFootprints(s, robot);
+  const Kinematics kinematics(robot);
+  const Eigen::Isometry3d X_BC = kinematics.cameraPose(sim::toArmConfig(s.look_at_table_rad));
+  const sim::CameraIntrinsics& k = robot.camera().intrinsics;
+  std::vector<Eigen::Isometry3d> X_CW;
+  for (const auto& [id, view] : s.view_points)
+    X_CW.push_back((toIsometry(view.pose) * X_BC).inverse());
   for (std::size_t i = 0; i < s.parts.size(); ++i) {
     const sim::PartSpec& part = s.parts[i];
-    const std::vector<Eigen::Vector2d> corners =
-        sim::partFootprint(catalog.at(part.part_class), part.pose);
-    const bool whole = std::any_of(footprints.begin(), footprints.end(), [&](const auto& f) {
-      return std::all_of(corners.begin(), corners.end(),
-                         [&](const Eigen::Vector2d& c) { return f.contains(c, kInViewMargin_m); });
+    const sim::PartClassSpec& spec = catalog.at(part.part_class);
+    const Eigen::Vector3d lo = spec.bbox_min_O_m, hi = spec.bbox_max_O_m;
+    const bool whole = std::any_of(X_CW.begin(), X_CW.end(), [&](const Eigen::Isometry3d& X) {
+      for (int c = 0; c < 8; ++c) {
+        const Eigen::Vector3d p_O((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(),
+                                  (c & 4) ? hi.z() : lo.z());
+        const Eigen::Vector3d p_C = X * (part.X_WO * p_O);
+        if (p_C.z() < 0.05) return false;
+        const double u = k.fx * p_C.x() / p_C.z() + k.cx, v = k.fy * p_C.y() / p_C.z() + k.cy;
+        if (u < kInViewMarginPx || v < kInViewMarginPx || u > k.width - 1 - kInViewMarginPx ||
+            v > k.height - 1 - kInViewMarginPx) {
+          return false;
+        }
+      }
+      return true;
     });
     if (!whole) {
       fail(s, "/parts/" + std::to_string(i) + "/pose",
            "part \"" + part.id +
-               "\" is seen whole from no view point (1 cm inside the image): it lies across the "
-               "band of the tray that neither long side's camera sees whole");
+               "\" is seen whole from no view point (its bounding box 8 px inside the image): it "
+               "lies across the band of the tray that neither long side's camera sees whole, or "
+               "against a wall beyond the images");
     }
   }
 }

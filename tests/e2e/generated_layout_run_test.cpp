@@ -19,7 +19,7 @@ namespace fs = std::filesystem;
 
 TEST(GeneratedLayoutMission, AShortTrayWithTurnedPartsIsClearedWithoutAHandWrittenPose) {
   GeneratorOptions options;
-  options.seed = 3;
+  options.seed = 5;
   options.tray_size_m = Eigen::Vector2d(1.6, 1.2);
   options.counts = PartCounts{1, 1, 2, 2};
   const nlohmann::ordered_json layout = generateScenario(options, EVB_SOURCE_ROOT);
