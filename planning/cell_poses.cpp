@@ -464,7 +464,7 @@ void checkPartsNearCandidates(const sim::Scenario& s, const sim::PartCatalog& ca
     if (best > options.max_grasp_reach_m) {
       fail(s, "/parts/" + std::to_string(i) + "/pose",
            "part \"" + part.id + "\" is out of reach: its grasp point is " + fixed(best) +
-               " m from the nearest candidate pose's shoulder (at most " +
+               " m from the nearest computed candidate pose's shoulder (at most " +
                fixed(options.max_grasp_reach_m, 2) + " m)");
     }
   }
@@ -472,10 +472,8 @@ void checkPartsNearCandidates(const sim::Scenario& s, const sim::PartCatalog& ca
 
 }  // namespace
 
-namespace {
-
-CellPosesSummary completeInPlace(sim::Scenario& s, const sim::RobotModel& robot,
-                                 const CellPosesOptions& options) {
+CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robot,
+                                   const CellPosesOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   CellPosesSummary summary;
   CellGeometry cell(s, robot, options);
@@ -501,6 +499,7 @@ CellPosesSummary completeInPlace(sim::Scenario& s, const sim::RobotModel& robot,
   }
   const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
   if (summary.view_points) checkPartsInView(s, robot, catalog);
+  if (summary.candidate_base_poses) checkPartsNearCandidates(s, catalog, cell, options);
   // The farthest a carried part reaches from the shoulder: a grasp at full reach, plus the
   // largest footprint half-diagonal of the catalogue (not only of the parts present, so that the
   // poses of a cell do not change with its parts).
@@ -526,18 +525,6 @@ CellPosesSummary completeInPlace(sim::Scenario& s, const sim::RobotModel& robot,
   return summary;
 }
 
-}  // namespace
-
-CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robot,
-                                   const CellPosesOptions& options) {
-  // All or nothing: a problem found half way (a bin with no place pose) must not leave the poses
-  // computed so far behind, or a second call would keep them as if they had been given.
-  sim::Scenario completed = s;
-  CellPosesSummary summary = completeInPlace(completed, robot, options);
-  s = std::move(completed);
-  return summary;
-}
-
 std::vector<ViewFootprint> viewFootprints(const sim::Scenario& s, const sim::RobotModel& robot) {
   const Kinematics kinematics(robot);
   const Eigen::Isometry3d X_BC = kinematics.cameraPose(sim::toArmConfig(s.look_at_table_rad));
@@ -557,8 +544,6 @@ void checkPartsReachable(const sim::Scenario& s, const sim::RobotModel& robot,
   const std::map<sim::PartClass, PartGeometry> geometries = loadPartGeometries(s.catalog_file);
   CellPosesOptions options;
   CellGeometry cell(s, robot, options);
-  // The rule a run's loading applies, so that what passes here also loads.
-  checkPartsNearCandidates(s, catalog, cell, options);
   GraspPlanner grasp(cell.collision());
   const ArmConfig q_look = sim::toArmConfig(s.look_at_table_rad);
   for (std::size_t i = 0; i < s.parts.size(); ++i) {

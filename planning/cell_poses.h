@@ -51,8 +51,7 @@ struct CellPosesSummary {
 /// Throws sim::ScenarioError naming the field, the bin or the part when nothing works: no
 /// collision-free viewing configuration, a tray the camera cannot cover from its long sides, a bin
 /// with no free side to stand at or out of the arm's reach; with computed view points, a part no
-/// image shows whole.
-/// On a throw the scenario is left as it was.
+/// image shows whole; with computed candidates, a part beyond the arm's reach from all of them.
 CellPosesSummary completeCellPoses(sim::Scenario& scenario, const sim::RobotModel& robot,
                                    const CellPosesOptions& options = {});
 
@@ -60,12 +59,9 @@ CellPosesSummary completeCellPoses(sim::Scenario& scenario, const sim::RobotMode
 std::vector<ViewFootprint> viewFootprints(const sim::Scenario& scenario,
                                           const sim::RobotModel& robot);
 
-/// Checks every part of a complete scenario against the robot, as a run needs them: its grasp
-/// point within 0.80 m of some candidate's shoulder (the loader's rule for given candidates), whole
-/// inside
-/// some view point's image (each corner of its bounding box 8 px inside), and graspable (IK and
-/// collision-free, the arm at LookAtTable) from some candidate base pose. Throws sim::ScenarioError
-/// at
+/// Checks every part of a complete scenario against the robot, as a run needs them: whole inside
+/// some view point's image (each corner of its bounding box 8 px inside), and graspable (IK and collision-free, the
+/// arm at LookAtTable) from some candidate base pose. Throws sim::ScenarioError at
 /// "/parts/<i>/pose" naming the part and what it lacks.
 void checkPartsReachable(const sim::Scenario& scenario, const sim::RobotModel& robot,
                          const sim::PartCatalog& catalog);

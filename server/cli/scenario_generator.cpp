@@ -867,6 +867,63 @@ ScenarioGenerator::ScenarioGenerator(const std::string& source_root)
       robot_(sim::RobotModel::load(assets_dir_ + "/robot/kmr_iiwa.json")),
       catalog_(sim::PartCatalog::load(assets_dir_ + "/parts/catalog.json")) {}
 
+namespace {
+
+// The layout as a run will read it: written out (poses rounded as in the file), loaded, its poses
+// computed and every part checked. The grasp check's IK may decide a part at the edge of the
+// arm's reach differently for the rounded pose than for the drawn one; such a part is dropped
+// (drawn counts) or the counts are refused (explicit ones).
+void confirmAsLoaded(ordered_json& out, bool exact, const sim::RobotModel& robot,
+                     const sim::PartCatalog& catalog, const std::string& assets_dir) {
+  namespace fs = std::filesystem;
+  const fs::path file =
+      fs::temp_directory_path() / ("evbsort-generated-" + std::to_string(::getpid()) + "-" +
+                                   out["name"].get<std::string>() + ".json");
+  for (int round = 0;; ++round) {
+    {
+      std::ofstream f(file);
+      f << out.dump(1);
+    }
+    try {
+      const sim::Scenario s = planning::loadCompleteScenario(file.string(), assets_dir);
+      planning::checkPartsReachable(s, robot, catalog);
+      fs::remove(file);
+      return;
+    } catch (const sim::ScenarioError& error) {
+      fs::remove(file);
+      constexpr std::string_view kPrefix = "/parts/";
+      const std::string& where = error.where();
+      if (where.rfind(kPrefix, 0) != 0 || exact || round >= 20) {
+        throw GeneratorError(std::string("more parts than fit: as a run loads it, ") +
+                             error.what());
+      }
+      const std::size_t index = std::stoul(where.substr(kPrefix.size()));
+      const std::string part_class = out["parts"].at(index)["class"].get<std::string>();
+      out["parts"].erase(out["parts"].begin() + static_cast<std::ptrdiff_t>(index));
+      const bool left = std::any_of(out["parts"].begin(), out["parts"].end(),
+                                    [&](const auto& p) { return p["class"] == part_class; });
+      if (!left) {
+        auto drop = [&](ordered_json& list) {
+          for (auto it = list.begin(); it != list.end(); ++it) {
+            if ((*it)["class"] == part_class) {
+              list.erase(it);
+              return;
+            }
+          }
+        };
+        drop(out["bins"]);
+        drop(out["collection_order"]);
+      }
+      if (out["parts"].empty()) {
+        throw GeneratorError(std::string("no part fits as a run loads the layout: ") +
+                             error.what());
+      }
+    }
+  }
+}
+
+}  // namespace
+
 ordered_json ScenarioGenerator::generate(const GeneratorOptions& options,
                                          GeneratorStats* stats) const {
   checkOptions(options);
@@ -874,9 +931,11 @@ ordered_json ScenarioGenerator::generate(const GeneratorOptions& options,
   GeneratorStats local;
   Layout layout(options, robot_, catalog_, assets_dir_);
   layout.build(local);
+  ordered_json out = layout.json();
+  confirmAsLoaded(out, options.counts.has_value(), robot_, catalog_, assets_dir_);
   local.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (stats != nullptr) *stats = local;
-  return layout.json();
+  return out;
 }
 
 TrayCheck ScenarioGenerator::checkTray(const Eigen::Vector2d& size) const {
