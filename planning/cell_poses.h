@@ -60,8 +60,9 @@ std::vector<ViewFootprint> viewFootprints(const sim::Scenario& scenario,
                                           const sim::RobotModel& robot);
 
 /// Checks every part of a complete scenario against the robot, as a run needs them: whole inside
-/// some view point's image (each corner of its bounding box 8 px inside), and graspable (IK and collision-free, the
-/// arm at LookAtTable) from some candidate base pose. Throws sim::ScenarioError at
+/// some view point's image (each corner of its bounding box 8 px inside), and graspable (IK and
+/// collision-free, the arm at LookAtTable) from some candidate base pose. Throws sim::ScenarioError
+/// at
 /// "/parts/<i>/pose" naming the part and what it lacks.
 void checkPartsReachable(const sim::Scenario& scenario, const sim::RobotModel& robot,
                          const sim::PartCatalog& catalog);

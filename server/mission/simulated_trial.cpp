@@ -44,9 +44,10 @@ PartLedger::Identifier partIdentifier(const sim::World& world) {
 // from the workstation: the World holds the scenario the robot knows.
 std::unique_ptr<sim::World> loadWorld(const std::string& scenario, const std::string& source_root,
                                       std::uint64_t seed) {
-  const sim::Scenario s = planning::loadCompleteScenario(
-      sim::scenarioPath(scenario, source_root), source_root.empty() ? "" : source_root + "/assets");
+  sim::Scenario s = sim::loadScenario(sim::scenarioPath(scenario, source_root),
+                                      source_root.empty() ? "" : source_root + "/assets");
   const sim::RobotModel robot = sim::RobotModel::load(s.robot_file);
+  planning::completeCellPoses(s, robot);
   const sim::PartCatalog catalog = sim::PartCatalog::load(s.catalog_file);
   return std::make_unique<sim::World>(s, robot, catalog, seed);
 }
