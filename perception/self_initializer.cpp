@@ -303,7 +303,8 @@ void SelfInitializer::lieFlat(TrackResult& track, const Eigen::Isometry3d& X_WC,
 
 SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
                                            const Eigen::Isometry3d& X_WC_estimate,
-                                           const TrayMap& map, sim::PartClass part_class) {
+                                           const TrayMap& map, sim::PartClass part_class,
+                                           const std::vector<Eigen::Vector2d>& set_aside) {
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   SelfInitResult result;
@@ -316,9 +317,16 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
   const Eigen::Isometry3d X_CW = X_WC_estimate.inverse();
   bool have_track = false;
   double accepted_agreement = 0.0, best_quality = -1e9;
-  int outside = 0;
+  int outside = 0, aside = 0;
   for (const PoseHypothesis& hypothesis : candidates) {
     if (result.tracked >= config_.max_tracked) break;
+    const Eigen::Vector2d centre = hypothesis.X_WO.translation().head<2>();
+    if (std::any_of(set_aside.begin(), set_aside.end(), [&](const Eigen::Vector2d& p) {
+          return (p - centre).norm() <= config_.set_aside_radius_m;
+        })) {
+      ++aside;
+      continue;
+    }
     if (result.accepted &&
         hypothesis.map_agreement < accepted_agreement - config_.ambiguity_margin) {
       break;
@@ -392,6 +400,8 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
     result.X_WO = objectPoseInWorld(X_WC_estimate, result.track.X_CO);
   } else if (candidates.empty()) {
     result.reason = "the tray map shows nothing of a " + class_name + "'s size and height";
+  } else if (aside == static_cast<int>(candidates.size())) {
+    result.reason = "the tray map shows only " + class_name + "s given up before";
   } else if (result.tracked == 0) {
     result.reason = "no " + class_name + " hypothesis lies whole in the image (" +
                     std::to_string(outside) + " cut by its edge)";

@@ -66,6 +66,8 @@ struct SelfInitConfig {
   double clutter_margin_m = 0.008;
   // Cells of the map higher than this are something standing (the map's occupied height).
   double standing_m = 0.0015;
+  // A hypothesis centred this close to a part set aside (given up before) is that part again.
+  double set_aside_radius_m = 0.05;
 };
 
 /// What one self-initialisation request gave.
@@ -95,9 +97,12 @@ class SelfInitializer {
   /// model is symmetric under it (the bracket's leg side).
   std::vector<PoseHypothesis> hypotheses(const TrayMap& map, sim::PartClass part_class) const;
 
-  /// Tries the hypotheses whose init points all lie in the frame, through the tracker.
+  /// Tries the hypotheses whose init points all lie in the frame, through the tracker, except
+  /// those at the floor positions `set_aside` (parts of the class the robot gave up: found again,
+  /// such a part would take every later search of its class).
   SelfInitResult initialise(const sim::RgbdFrame& frame, const Eigen::Isometry3d& X_WC_estimate,
-                            const TrayMap& map, sim::PartClass part_class);
+                            const TrayMap& map, sim::PartClass part_class,
+                            const std::vector<Eigen::Vector2d>& set_aside = {});
 
   const SelfInitConfig& config() const { return config_; }
 

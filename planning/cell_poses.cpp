@@ -546,10 +546,27 @@ void checkPartsReachable(const sim::Scenario& s, const sim::RobotModel& robot,
   CellGeometry cell(s, robot, options);
   GraspPlanner grasp(cell.collision());
   const ArmConfig q_look = sim::toArmConfig(s.look_at_table_rad);
+  // Each part is checked with its own body in the scene, as the robot's grasp planner has it: the
+  // approach must clear the part's other faces (the bracket's leg). Its neighbours are left out:
+  // the robot may take them away first.
+  sim::SceneGeometry scene;
+  scene.bodies = sim::staticSceneBodies(s);
+  int part_body_id = 0;
+  for (const sim::SceneBody& body : scene.bodies)
+    part_body_id = std::max(part_body_id, body.id + 1);
+  scene.bodies.emplace_back();
   for (std::size_t i = 0; i < s.parts.size(); ++i) {
     const sim::PartSpec& part = s.parts[i];
     const std::string where = "/parts/" + std::to_string(i) + "/pose";
     const PartGeometry& geometry = geometries.at(part.part_class);
+    sim::SceneBody& own = scene.bodies.back();
+    own.id = part_body_id;
+    own.name = part.id;
+    own.kind = sim::BodyKind::kPart;
+    own.shapes = geometry.shapes_O;
+    own.X_WB = part.X_WO;
+    ++scene.structure_version;
+    cell.collision().setScene(scene);
     bool reachable = false;
     std::string last;
     for (const auto& [id, candidate] : s.candidate_base_poses) {
@@ -559,7 +576,8 @@ void checkPartsReachable(const sim::Scenario& s, const sim::RobotModel& robot,
         continue;
       }
       cell.collision().setBasePose(candidate.pose);
-      const Reachability r = grasp.isReachable(part.X_WO, geometry, -1, candidate.pose, q_look);
+      const Reachability r =
+          grasp.isReachable(part.X_WO, geometry, part_body_id, candidate.pose, q_look);
       if (r.reachable) {
         reachable = true;
         break;

@@ -162,7 +162,9 @@ bool GraspPlanner::solveApproach(const Eigen::Isometry3d& X_WO, const Eigen::Vec
       continue;
     if (!planner_.isSegmentValid(back.path[i - 1], back.path[i], touch, step_m)) {
       reason = ArmFailure::kCartesianPathBlocked;
-      message = "approach: the gripper touches the part above its face";
+      const std::optional<Contact> hit = model_.findContact(back.path[i], touch);
+      message = "approach: the gripper touches the part above its face" +
+                (hit ? " (" + hit->a + " touches " + hit->b + ")" : std::string());
       return false;
     }
   }

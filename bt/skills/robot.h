@@ -65,6 +65,10 @@ class Robot {
   virtual bool isReachable(const Detection& target) = 0;
   /// The same from another base pose (ComputePose ranks the candidate poses with it).
   virtual bool isReachableFrom(const Detection& target, const sim::Pose2& base) = 0;
+  /// ComputePose found no base pose from which a grasp of the target exists. A robot that keeps
+  /// a search state looks for another part of the class first: a neighbour in the way may be
+  /// taken away later.
+  virtual void partOutOfReach(const Detection& target) { (void)target; }
   /// The vacuum sensor: a part is held.
   virtual bool isHolding() const = 0;
   /// The bin for the part held (of the class the robot grasped), nullopt when nothing is held.

@@ -179,6 +179,7 @@ class ComputePose : public bt::SyncActionNode {
         return NodeStatus::kSuccess;
       }
     }
+    robot_->partOutOfReach(target.value());
     return fail(*this, "unreachable: no candidate base pose reaches the part");
   }
 

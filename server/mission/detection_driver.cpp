@@ -72,8 +72,8 @@ void DetectionDriver::search(sim::PartClass part_class) {
     return;
   }
   if (robotSelfInitialises(mode_)) {
-    const perception::SelfInitResult result =
-        self_init_.initialise(frame, X_WC, search_.trayMap(), part_class);
+    const perception::SelfInitResult result = self_init_.initialise(
+        frame, X_WC, search_.trayMap(), part_class, search_.setAside(part_class));
     ++self_init_attempts_;
     self_init_ms_ += result.elapsed_ms;
     if (result.accepted) {

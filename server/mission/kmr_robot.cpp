@@ -75,6 +75,7 @@ skills::Progress KmrRobot::navigationProgress() {
 void KmrRobot::startGrasp(const skills::Detection& target) {
   attribution_.arm_noted = false;
   attribution_.part_id = target.part_id;
+  working_on_ = target;
   grasp_.start(target);
 }
 
@@ -89,6 +90,7 @@ skills::Progress KmrRobot::armProgress() {
   const skills::Progress progress = arm_.progress();
   if (progress.state == skills::Progress::State::kSucceeded && arm_.activity() == "place") {
     attribution_.part_id.clear();  // placed: later failures are not this part's
+    working_on_.reset();
     if (placing_class_) ++parts_done_[*placing_class_];
     placing_class_.reset();
   }
@@ -101,6 +103,7 @@ skills::Progress KmrRobot::detectionProgress() {
     // Once per detection: a success polled again after the part was placed names no new part.
     attribution_.detection_noted = true;
     attribution_.part_id = detection_.detection().part_id;
+    working_on_ = detection_.detection();
   }
   // A search that finds nothing is no part's failure; a re-track of the current part is.
   if (!attribution_.refining) return progress;
@@ -139,6 +142,10 @@ bool KmrRobot::isReachableFrom(const skills::Detection& target, const sim::Pose2
   return grasp_.isReachableFrom(target, base);
 }
 
+void KmrRobot::partOutOfReach(const skills::Detection& target) {
+  search_.setAside(target.X_WO, target.part_class, PartSearch::Until::kNeighbourLeaves);
+}
+
 bool KmrRobot::isHolding() const { return io_.vacuumHolding(); }
 
 std::optional<std::string> KmrRobot::binOfHeldPart() const {
@@ -160,14 +167,27 @@ void KmrRobot::startDetection(sim::PartClass part_class,
 
 void KmrRobot::giveUpPart(const std::string& part_id, sim::PartClass part_class,
                           const std::string& reason) {
+  // The tree names the part of its last detection, which may be one placed before this cycle's
+  // search came up empty: the part given up is the one the robot is working on, if any.
+  const bool working = working_on_ && working_on_->part_class == part_class;
+  const std::string given_up = working && working_on_->part_id == part_id ? part_id : "";
   missionLog()->warn("t={:.1f}s: giving up {} ({}): {}", io_.time(),
-                     part_id.empty() ? "a part" : part_id, sim::toString(part_class), reason);
+                     given_up.empty() ? "a part" : given_up, sim::toString(part_class), reason);
   ++parts_done_[part_class];
-  if (part_id.empty()) return;
-  PartLog& log = ledger_.log(part_id);
+  // A part left in the tray is set aside, or the next search of its class would find it again
+  // first, and give it up again, for every part of the class still to collect.
+  if (working && !io_.vacuumHolding()) {
+    search_.setAside(working_on_->X_WO, part_class, PartSearch::Until::kEnd);
+  }
+  working_on_.reset();
+  if (given_up.empty()) {
+    ledger_.giveUpUnnamed(part_class, reason);
+    return;
+  }
+  PartLog& log = ledger_.log(given_up);
   log.given_up = true;
   log.give_up_reason = reason;
-  if (attribution_.part_id == part_id) attribution_.part_id.clear();
+  if (attribution_.part_id == given_up) attribution_.part_id.clear();
 }
 
 void KmrRobot::relocalise(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {

@@ -75,6 +75,7 @@ class KmrRobot final : public skills::Robot {
   void cancelArm() override { arm_.cancel(); }
   bool isReachable(const skills::Detection& target) override;
   bool isReachableFrom(const skills::Detection& target, const sim::Pose2& base) override;
+  void partOutOfReach(const skills::Detection& target) override;
   bool isHolding() const override;
   std::optional<std::string> binOfHeldPart() const override;
   void startDetection(sim::PartClass part_class,
@@ -125,6 +126,8 @@ class KmrRobot final : public skills::Robot {
   DetectionDriver detection_;
   Attribution attribution_;
   std::optional<sim::PartClass> placing_class_;  // the class of the bin of the place running
+  // The robot's own account of the part it works on: detected, not yet placed.
+  std::optional<skills::Detection> working_on_;
   std::map<sim::PartClass, int> parts_done_;
 };
 

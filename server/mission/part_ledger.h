@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "sim/types.h"
 
@@ -46,9 +47,20 @@ class PartLedger {
   }
   const std::map<std::string, PartLog>& logs() const { return logs_; }
 
+  /// A part of the class given up while the robot worked on none it had detected (the search
+  /// came up empty): its reason waits for the report to put it on one of the class's parts left
+  /// without a reason.
+  void giveUpUnnamed(sim::PartClass part_class, std::string reason) {
+    unnamed_give_ups_[part_class].push_back(std::move(reason));
+  }
+  const std::map<sim::PartClass, std::vector<std::string>>& unnamedGiveUps() const {
+    return unnamed_give_ups_;
+  }
+
  private:
   Identifier identify_;
   std::map<std::string, PartLog> logs_;
+  std::map<sim::PartClass, std::vector<std::string>> unnamed_give_ups_;
 };
 
 }  // namespace evb::mission

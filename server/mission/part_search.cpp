@@ -1,10 +1,12 @@
 // The search for parts: the tray map decides where to look and whether to ask at all.
 #include "server/mission/part_search.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "perception/object_model.h"
+#include "perception/self_initializer.h"
 #include "perception/tracker.h"
 #include "planning/arm_types.h"
 #include "planning/kinematics.h"
@@ -35,8 +37,29 @@ void PartSearch::integrate(const sim::RgbdFrame& frame, const Eigen::Isometry3d&
   tray_map_.integrate(frame.depth_m, frame.intrinsics, X_WC);
 }
 
+// A part out of reach may have been so because of this one (the gripper touched it on the way
+// down): within this distance of their centres, parts are neighbours.
+constexpr double kNeighbourDistance_m = 0.6;
+
 void PartSearch::clearPart(const Eigen::Isometry3d& X_WO, sim::PartClass part_class) {
   tray_map_.clearPart(X_WO, tracker_.model(part_class), 0.02);
+  const Eigen::Vector2d gone = X_WO.translation().head<2>();
+  std::erase_if(set_aside_, [&](const SetAside& entry) {
+    return entry.until == Until::kNeighbourLeaves &&
+           (entry.position - gone).norm() <= kNeighbourDistance_m;
+  });
+}
+
+void PartSearch::setAside(const Eigen::Isometry3d& X_WO, sim::PartClass part_class, Until until) {
+  set_aside_.push_back({X_WO.translation().head<2>(), part_class, until});
+}
+
+std::vector<Eigen::Vector2d> PartSearch::setAside(sim::PartClass part_class) const {
+  std::vector<Eigen::Vector2d> positions;
+  for (const SetAside& entry : set_aside_) {
+    if (entry.part_class == part_class) positions.push_back(entry.position);
+  }
+  return positions;
 }
 
 bool PartSearch::mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC) const {
@@ -66,7 +89,13 @@ bool PartSearch::mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d&
   constexpr double kKnownExtentMarginPx = -6.0, kUnknownExtentMarginPx = 6.0;
   const perception::ObjectModel& model = tracker_.model(part_class);
   const auto init_heights = perception::initPointHeights(model);
+  const std::vector<Eigen::Vector2d> aside = setAside(part_class);
   for (const perception::TrayBlob& blob : blobs) {
+    // A blob that is a part set aside shows nothing new (within the self-initialiser's radius).
+    const bool set_aside = std::any_of(aside.begin(), aside.end(), [&](const Eigen::Vector2d& p) {
+      return (p - blob.center_W).norm() <= perception::SelfInitConfig{}.set_aside_radius_m;
+    });
+    if (set_aside) continue;
     const double margin_px =
         std::isinf(blob.max_length_m) ? kUnknownExtentMarginPx : kKnownExtentMarginPx;
     if (perception::blobMayHold(blob, model, all_models_) &&
@@ -111,6 +140,19 @@ std::vector<skills::NamedPose> PartSearch::viewPoints(std::optional<sim::PartCla
       showing.push_back(view);
     } else if (tray_map_.unobservedAreaInView(X_WC, intrinsics_, 20.0) >= 0.01) {
       unseen.push_back(view);
+    }
+  }
+  if (showing.empty()) {
+    // Only parts set aside as out of reach are left to show: their neighbours did not leave, but
+    // they are the class's last chance, so they count again.
+    const auto before = set_aside_.size();
+    std::erase_if(set_aside_, [&](const SetAside& entry) {
+      return entry.part_class == *for_class && entry.until == Until::kNeighbourLeaves;
+    });
+    if (set_aside_.size() != before) {
+      for (const skills::NamedPose& view : open) {
+        if (mayBeInView(*for_class, viewPointCamera(view.pose), blobs)) showing.push_back(view);
+      }
     }
   }
   if (!showing.empty()) return showing;

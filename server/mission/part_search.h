@@ -34,6 +34,14 @@ class PartSearch {
   void integrate(const sim::RgbdFrame& frame, const Eigen::Isometry3d& X_WC);
   /// The part grasped at X_WO has left the tray.
   void clearPart(const Eigen::Isometry3d& X_WO, sim::PartClass part_class);
+  /// How long a part stays set aside: to the end of the trial (given up), or until a part
+  /// near it leaves the tray (out of reach, perhaps because of that neighbour).
+  enum class Until { kEnd, kNeighbourLeaves };
+  /// The part of the class at X_WO stays in the map (something to keep clear of), but searches
+  /// of its class do not look for it again, for as long as `until` says.
+  void setAside(const Eigen::Isometry3d& X_WO, sim::PartClass part_class, Until until);
+  /// The floor positions of the class's parts set aside now.
+  std::vector<Eigen::Vector2d> setAside(sim::PartClass part_class) const;
 
   /// Whether the tray map shows, whole in the view of a camera at X_WC, something that may be a
   /// part of the class.
@@ -65,6 +73,12 @@ class PartSearch {
   std::vector<const perception::ObjectModel*> all_models_;
   std::set<std::pair<std::string, sim::PartClass>> exhausted_;
   std::set<sim::PartClass> distrusted_;
+  struct SetAside {
+    Eigen::Vector2d position;
+    sim::PartClass part_class;
+    Until until;
+  };
+  std::vector<SetAside> set_aside_;
 };
 
 }  // namespace evb::mission

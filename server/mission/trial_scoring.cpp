@@ -2,6 +2,8 @@
 // scoring side may read it), the robot's own account of each part from the ledger.
 #include "server/mission/trial_scoring.h"
 
+#include <map>
+
 #include "sim/scoring.h"
 #include "sim/world.h"
 
@@ -28,6 +30,10 @@ TrialResult scoreTrial(const mission::SimulatedTrial& simulated, std::uint64_t s
   const std::vector<sim::PartScore> scores =
       sim::scoreParts(world.scenario(), world.catalog(), parts);
   const auto& logs = simulated.ledger().logs();
+  // Reasons of parts given up unnamed (none was detected in that cycle), taken in turn by the
+  // class's parts not placed whose log has no reason.
+  std::map<sim::PartClass, std::size_t> unnamed_taken;
+  const auto& unnamed = simulated.ledger().unnamedGiveUps();
   for (const sim::PartScore& score : scores) {
     PartResult part;
     part.id = score.id;
@@ -66,6 +72,13 @@ TrialResult scoreTrial(const mission::SimulatedTrial& simulated, std::uint64_t s
       // try), else the robot's last failed action on it.
       part.failure_reason = entry->given_up ? entry->give_up_reason : entry->last_failure;
       part.failure_attempt = entry->given_up ? entry->attempts : entry->last_failure_attempt;
+    }
+    if (part.outcome != "placed" && part.failure_reason.empty()) {
+      const auto reasons = unnamed.find(score.part_class);
+      std::size_t& taken = unnamed_taken[score.part_class];
+      if (reasons != unnamed.end() && taken < reasons->second.size()) {
+        part.failure_reason = reasons->second[taken++];
+      }
     }
     if (entry != nullptr) {
       part.attempts = entry->attempts;

@@ -1,9 +1,13 @@
 // The whole mission, headless, on the mini scenario (one part per class), in each operator mode a
 // headless run can have: every part must end in its own bin.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 
 #include "server/mission/run.h"
@@ -94,6 +98,49 @@ TEST(MiniMission, EveryWrongAnswerIsCaughtAndAskedAgain) {
   for (const PartResult& part : trial.parts) {
     EXPECT_EQ(part.outcome, "placed") << part.id << " after " << part.attempts << " attempts";
   }
+}
+
+// The mini layout with its view points beside one long side only: the parts against the far wall
+// are never seen whole, so the robot gives them up without having detected them. The report must
+// still say why each one stayed in the tray.
+TEST(MiniMission, APartNeverSeenIsGivenUpWithTheSearchsReason) {
+  namespace fs = std::filesystem;
+  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+  nlohmann::ordered_json layout = nlohmann::ordered_json::parse(in);
+  nlohmann::ordered_json near_side = nlohmann::ordered_json::object();
+  for (const auto& [id, view] : layout["view_points"].items()) {
+    if (view["side"] == "bottom") near_side[id] = view;
+  }
+  layout["view_points"] = near_side;
+  const fs::path dir = fs::temp_directory_path() / ("evb-mini-near-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "mini_near_side.json";
+  std::ofstream(file) << layout.dump(1);
+
+  RunConfig config;
+  config.scenario = file.string();
+  config.seed = 1;
+  config.operator_mode = OperatorMode::kNone;
+  config.source_root = EVB_SOURCE_ROOT;
+  server::Run run("e2e", config);
+  run.start();
+  run.wait();
+  ASSERT_EQ(run.snapshot()->status, RunStatus::kFinished) << run.snapshot()->failure.value_or("");
+  const TrialResult trial = run.trialResult();
+  std::set<std::string> unseen;
+  for (const PartResult& part : trial.parts) {
+    if (part.outcome == "placed") continue;
+    EXPECT_EQ(part.outcome, "not_detected") << part.id;
+    EXPECT_EQ(part.failure_reason.rfind("DetectObject: not_detected", 0), 0u)
+        << part.id << ": \"" << part.failure_reason << "\"";
+    unseen.insert(part.id);
+  }
+  // The parts against the far wall are never whole in a near-side image; the plate A near the
+  // middle is.
+  EXPECT_TRUE(unseen.count("cover_plate_b_1"));
+  EXPECT_TRUE(unseen.count("l_bracket_1"));
+  EXPECT_FALSE(unseen.count("cover_plate_a_1"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
