@@ -234,28 +234,23 @@ NavUpdate Navigator::update(const sim::Pose2& odometry, std::span<const sim::Las
     lost_since_s_ = -1.0;
   }
 
-  // Goal reached on the estimate (and stopped)? Within the arrival distance and yaw; or, when
-  // something keeps the base from getting that close, within the tolerance for a while.
+  // Goal reached on the estimate (and stopped)?
   const double d_goal = std::hypot(goal_.x - est.x, goal_.y - est.y);
   const double yaw_err = std::abs(wrapAngle(goal_.yaw - est.yaw));
   const BaseTwist& last = tracker_.lastCommand();
   const bool within_tolerance =
       d_goal <= config_.xy_tolerance_m && yaw_err <= config_.yaw_tolerance_rad;
-  const bool arrived =
-      d_goal <= tracker_.config().arrive_distance_m && yaw_err <= tracker_.config().arrive_yaw_rad;
+  if (within_tolerance && std::hypot(last.vx, last.vy) <= config_.tracker.settle_speed_mps &&
+      std::abs(last.wz) <= 0.05) {
+    return finish(NavStatus::kSucceeded, "", dt);
+  }
+  // Inside the tolerance the tracker keeps closing in until the base settles; if something keeps
+  // it from getting closer, stop where it is after a while (it is within tolerance).
   if (!within_tolerance) {
     within_tolerance_since_s_ = -1.0;
   } else if (within_tolerance_since_s_ < 0.0) {
     within_tolerance_since_s_ = time_s;
-  }
-  const bool held_off =
-      within_tolerance && time_s - within_tolerance_since_s_ >= config_.settle_timeout_s;
-  const bool settled =
-      std::hypot(last.vx, last.vy) <= config_.tracker.settle_speed_mps && std::abs(last.wz) <= 0.05;
-  if (within_tolerance && settled && (arrived || held_off)) {
-    return finish(NavStatus::kSucceeded, "", dt);
-  }
-  if (held_off) {
+  } else if (time_s - within_tolerance_since_s_ >= config_.settle_timeout_s) {
     out.status = NavStatus::kRunning;
     out.cmd_vel = tracker_.stop(dt);
     return out;

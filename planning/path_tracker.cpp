@@ -49,11 +49,11 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   out.distance_to_goal_m = (g - p).norm();
   out.yaw_error_rad = wrapAngle(goal.yaw - robot.yaw);
   const double speed_now = std::hypot(last_.vx, last_.vy);
-  // The final-approach law goes on until the base is within the arrival distance and has slowed
-  // to the settle speed (the navigator stops it where it is if something keeps it from getting
-  // there).
-  if (out.distance_to_goal_m <= config_.arrive_distance_m &&
-      std::abs(out.yaw_error_rad) <= config_.arrive_yaw_rad &&
+  // Inside the tolerance the final-approach law goes on until the base has slowed to the settle
+  // speed: braking at the tolerance's edge would leave every stop ~5 cm short of the goal, which
+  // at a view point shifts the camera's view by as much.
+  if (out.distance_to_goal_m <= config_.xy_tolerance_m &&
+      std::abs(out.yaw_error_rad) <= config_.yaw_tolerance_rad &&
       speed_now <= config_.settle_speed_mps) {
     out.cmd = stop(dt_s);
     out.goal_reached = true;
@@ -101,7 +101,7 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   const double decel = config_.decel_fraction * L.max_linear_accel_mps2;
   double v = L.max_linear_speed_mps;
   v = std::min(v, std::sqrt(2.0 * decel * remaining));
-  v = std::min(v, std::max(config_.position_gain * remaining, config_.creep_speed_mps));
+  v = std::min(v, config_.position_gain * remaining);
   const double c_lo = config_.stop_clearance_m, c_hi = config_.slow_clearance_m;
   const double slow = std::clamp((clearance_m - c_lo) / (c_hi - c_lo), 0.0, 1.0);
   v = std::min(v, L.max_linear_speed_mps *
@@ -124,10 +124,6 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   // Yaw rate: proportional, bounded so it can still stop at the target yaw.
   const double alpha = config_.decel_fraction * L.max_angular_accel_radps2;
   double wz = config_.yaw_gain * yaw_err;
-  if (std::abs(yaw_err) > config_.arrive_yaw_rad && std::abs(wz) < config_.creep_rate_radps) {
-    wz = std::copysign(config_.creep_rate_radps, yaw_err);
-  }
-  if (dt_s > 0.0) wz = std::clamp(wz, -std::abs(yaw_err) / dt_s, std::abs(yaw_err) / dt_s);
   const double w_brake = std::sqrt(2.0 * alpha * std::abs(yaw_err));
   wz = std::clamp(wz, -w_brake, w_brake);
 

@@ -23,20 +23,12 @@ struct PathTrackerConfig {
   double stop_clearance_m = 0.03;  // ... down to min_slow_factor at this clearance
   double min_slow_factor = 0.3;
   double settle_speed_mps = 0.03;  // "stopped" at the goal below this speed
-  // Where the base stops: this close to the goal. A proportional approach alone would settle where
-  // gain * distance falls below the settle speed (2.5 cm short), which at a view point moves the
-  // camera's image by some 18 px: enough to cut a large part the planned view shows whole. So the
-  // approach creeps on at no less than these speeds until it is this close.
-  double arrive_distance_m = 0.005;
-  double arrive_yaw_rad = 0.3 * M_PI / 180.0;
-  double creep_speed_mps = 0.08;
-  double creep_rate_radps = 0.05;
 };
 
 /// What the tracker says each tick.
 struct TrackerOutput {
   BaseTwist cmd;              // body frame, within the limits and the acceleration bounds
-  bool goal_reached = false;  // within the arrival distance and yaw, and (nearly) stopped
+  bool goal_reached = false;  // within tolerance and (nearly) stopped
   double distance_to_goal_m = 0.0;
   double yaw_error_rad = 0.0;
 };

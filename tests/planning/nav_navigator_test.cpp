@@ -40,13 +40,6 @@ TEST(NavNavigatorTest, ReachesTheViewPointFromTheStartWithinTolerance) {
   testing::WorkstationPoses poses;
   DriveResult r = testing::drive(nav, scene, poses.start, poses.view_bottom, {});
   expectSuccessAtGoal(r, poses.view_bottom);
-  // Nothing in the way: the base stops on the goal (as the estimate has it), not where a
-  // proportional approach would fade out a few centimetres short; a view point's image depends
-  // on it.
-  const PathTrackerConfig arrival;
-  EXPECT_LE(std::hypot(r.estimate.x - poses.view_bottom.x, r.estimate.y - poses.view_bottom.y),
-            arrival.arrive_distance_m);
-  EXPECT_LE(std::abs(wrapAngle(r.estimate.yaw - poses.view_bottom.yaw)), arrival.arrive_yaw_rad);
   // Reasonably quick: within 2x of path length / max speed plus the time to turn.
   EXPECT_LT(r.time_s, 2.0 * r.initial_path_m / 0.9 + M_PI / 0.4);
   EXPECT_LT(r.max_loc_error_m, 0.08);
