@@ -301,6 +301,12 @@ void SelfInitializer::lieFlat(TrackResult& track, const Eigen::Isometry3d& X_WC,
   track.X_CO = X_WC.inverse() * flat;
 }
 
+bool isSetAside(const std::vector<Eigen::Vector2d>& set_aside, const Eigen::Vector2d& p_W,
+                double radius_m) {
+  return std::any_of(set_aside.begin(), set_aside.end(),
+                     [&](const Eigen::Vector2d& p) { return (p - p_W).norm() <= radius_m; });
+}
+
 SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
                                            const Eigen::Isometry3d& X_WC_estimate,
                                            const TrayMap& map, sim::PartClass part_class,
@@ -320,10 +326,8 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
   int outside = 0, aside = 0;
   for (const PoseHypothesis& hypothesis : candidates) {
     if (result.tracked >= config_.max_tracked) break;
-    const Eigen::Vector2d centre = hypothesis.X_WO.translation().head<2>();
-    if (std::any_of(set_aside.begin(), set_aside.end(), [&](const Eigen::Vector2d& p) {
-          return (p - centre).norm() <= config_.set_aside_radius_m;
-        })) {
+    if (isSetAside(set_aside, hypothesis.X_WO.translation().head<2>(),
+                   config_.set_aside_radius_m)) {
       ++aside;
       continue;
     }

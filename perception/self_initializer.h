@@ -70,6 +70,10 @@ struct SelfInitConfig {
   double set_aside_radius_m = 0.05;
 };
 
+/// Whether the floor position p_W is one of the positions `set_aside` (within radius_m of it).
+bool isSetAside(const std::vector<Eigen::Vector2d>& set_aside, const Eigen::Vector2d& p_W,
+                double radius_m);
+
 /// What one self-initialisation request gave.
 struct SelfInitResult {
   bool accepted = false;

@@ -92,10 +92,10 @@ bool PartSearch::mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d&
   const std::vector<Eigen::Vector2d> aside = setAside(part_class);
   for (const perception::TrayBlob& blob : blobs) {
     // A blob that is a part set aside shows nothing new (within the self-initialiser's radius).
-    const bool set_aside = std::any_of(aside.begin(), aside.end(), [&](const Eigen::Vector2d& p) {
-      return (p - blob.center_W).norm() <= perception::SelfInitConfig{}.set_aside_radius_m;
-    });
-    if (set_aside) continue;
+    if (perception::isSetAside(aside, blob.center_W,
+                               perception::SelfInitConfig{}.set_aside_radius_m)) {
+      continue;
+    }
     const double margin_px =
         std::isinf(blob.max_length_m) ? kUnknownExtentMarginPx : kKnownExtentMarginPx;
     if (perception::blobMayHold(blob, model, all_models_) &&

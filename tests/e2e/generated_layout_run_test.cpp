@@ -2,20 +2,16 @@
 // parts at any yaw, the bins wherever the generator put them; the robot computes its view points,
 // viewing configuration, candidate base poses and place poses, and must place every part.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "server/cli/scenario_generator.h"
 #include "server/mission/run.h"
+#include "tests/e2e/layout_run.h"
 
 namespace evb::server {
 namespace {
-
-namespace fs = std::filesystem;
 
 TEST(GeneratedLayoutMission, AShortTrayWithTurnedPartsIsClearedWithoutAHandWrittenPose) {
   GeneratorOptions options;
@@ -32,29 +28,14 @@ TEST(GeneratedLayoutMission, AShortTrayWithTurnedPartsIsClearedWithoutAHandWritt
   }
   EXPECT_GE(turned, 1) << "the layout should hold parts off the axes";
 
-  const fs::path dir =
-      fs::temp_directory_path() / ("evb-generated-run-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / "short_tray.json";
-  std::ofstream(file) << layout.dump(1);
-
-  RunConfig config;
-  config.scenario = file.string();
-  config.seed = 1;
-  config.operator_mode = OperatorMode::kNone;
-  config.source_root = EVB_SOURCE_ROOT;
-  server::Run run("generated", config);
-  run.start();
-  run.wait();
-  const auto snapshot = run.snapshot();
-  ASSERT_EQ(snapshot->status, RunStatus::kFinished) << snapshot->failure.value_or("");
-  const TrialResult trial = run.trialResult();
+  const testing::LayoutRun run = testing::runLayout(layout, "short_tray");
+  ASSERT_EQ(run.status, RunStatus::kFinished) << run.failure;
+  const TrialResult& trial = run.trial;
   ASSERT_EQ(trial.parts.size(), 6u);
   for (const PartResult& part : trial.parts) {
     EXPECT_EQ(part.outcome, "placed") << part.id << ": " << part.failure_reason;
   }
   EXPECT_EQ(trial.operator_requests, 0);
-  fs::remove_all(dir);
 }
 
 }  // namespace

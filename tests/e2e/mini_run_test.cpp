@@ -1,16 +1,15 @@
 // The whole mission, headless, on the mini scenario (one part per class), in each operator mode a
 // headless run can have: every part must end in its own bin.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <chrono>
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <thread>
 
 #include "server/mission/run.h"
+#include "tests/e2e/layout_run.h"
 
 namespace evb::server {
 namespace {
@@ -104,7 +103,6 @@ TEST(MiniMission, EveryWrongAnswerIsCaughtAndAskedAgain) {
 // are never seen whole, so the robot gives them up without having detected them. The report must
 // still say why each one stayed in the tray.
 TEST(MiniMission, APartNeverSeenIsGivenUpWithTheSearchsReason) {
-  namespace fs = std::filesystem;
   std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
   nlohmann::ordered_json layout = nlohmann::ordered_json::parse(in);
   nlohmann::ordered_json near_side = nlohmann::ordered_json::object();
@@ -112,21 +110,9 @@ TEST(MiniMission, APartNeverSeenIsGivenUpWithTheSearchsReason) {
     if (view["side"] == "bottom") near_side[id] = view;
   }
   layout["view_points"] = near_side;
-  const fs::path dir = fs::temp_directory_path() / ("evb-mini-near-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / "mini_near_side.json";
-  std::ofstream(file) << layout.dump(1);
-
-  RunConfig config;
-  config.scenario = file.string();
-  config.seed = 1;
-  config.operator_mode = OperatorMode::kNone;
-  config.source_root = EVB_SOURCE_ROOT;
-  server::Run run("e2e", config);
-  run.start();
-  run.wait();
-  ASSERT_EQ(run.snapshot()->status, RunStatus::kFinished) << run.snapshot()->failure.value_or("");
-  const TrialResult trial = run.trialResult();
+  const testing::LayoutRun run = testing::runLayout(layout, "mini_near_side");
+  ASSERT_EQ(run.status, RunStatus::kFinished) << run.failure;
+  const TrialResult& trial = run.trial;
   std::set<std::string> unseen;
   for (const PartResult& part : trial.parts) {
     if (part.outcome == "placed") continue;
@@ -140,7 +126,6 @@ TEST(MiniMission, APartNeverSeenIsGivenUpWithTheSearchsReason) {
   EXPECT_TRUE(unseen.count("cover_plate_b_1"));
   EXPECT_TRUE(unseen.count("l_bracket_1"));
   EXPECT_FALSE(unseen.count("cover_plate_a_1"));
-  fs::remove_all(dir);
 }
 
 }  // namespace
