@@ -9,12 +9,18 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <sstream>
 
 #include "planning/arm_types.h"
+#include "planning/astar.h"
 #include "planning/collision_model.h"
+#include "planning/costmap.h"
 #include "planning/grasp_planner.h"
 #include "planning/kinematics.h"
+#include "planning/nav_types.h"
+#include "planning/occupancy_map.h"
 #include "planning/part_geometry.h"
 
 namespace evb::planning {
@@ -328,14 +334,91 @@ bool carriedPartClear(const sim::Scenario& s, const CellGeometry& cell, const si
   return true;
 }
 
+// Whether the base can drive between the table and a pose, planned as the navigator plans on
+// the survey map (the static scene at laser height). A pose beside a bin in a slot where the base
+// cannot turn (between the bin and the table, say) has no such route: the base that drives there
+// with a part in the cup cannot place it, and every later part waits behind it.
+class RouteCheck {
+ public:
+  RouteCheck(const sim::Scenario& s, const sim::RobotModel& robot)
+      : costmap_(surveyMap(s), [&] {
+          CostmapConfig config;
+          config.footprint = navRobotParams(robot).footprint;
+          return config;
+        }()) {
+    for (const auto& [id, pose] : s.candidate_base_poses) table_poses_.push_back(pose.pose);
+  }
+
+  /// True when the routes from every candidate base pose to `pose` are planned: the base comes
+  /// to a bin from wherever it grasped the part. (The way back is the same way: the footprint
+  /// test does not depend on the direction of travel.)
+  bool reachesFromTable(const sim::Pose2& pose) {
+    for (const sim::Pose2& p : table_poses_) {
+      if (!astar_.plan(costmap_, p, pose).ok) return false;
+    }
+    return true;
+  }
+
+ private:
+  // The floor plan at the lasers' height, as the survey map shows it: the table, the static boxes
+  // that cross that height, the bins (solid: the base never enters one) and the walls around the
+  // workspace. A cell is occupied when a rectangle overlaps it (its centre within the rectangle
+  // grown by half a cell).
+  static std::shared_ptr<const OccupancyMap> surveyMap(const sim::Scenario& s) {
+    constexpr double kResolution = 0.05, kMargin = 0.25, kLaserHeight = 0.117;
+    struct Rect {
+      Eigen::Vector2d centre, half;
+      double yaw;
+    };
+    std::vector<Rect> rects;
+    rects.push_back({s.tray.center_m, 0.5 * s.tray.table_size_m.cwiseMax(s.tray.outer_size_m), 0.0});
+    for (const sim::StaticBodySpec& body : s.static_bodies) {
+      for (const sim::StaticBox& box : body.boxes) {
+        if (std::abs(box.center_m.z() - kLaserHeight) > 0.5 * box.size_m.z()) continue;
+        rects.push_back({box.center_m.head<2>(), 0.5 * box.size_m.head<2>(), box.yaw_rad});
+      }
+    }
+    for (const sim::BinSpec& bin : s.bins) {
+      rects.push_back({{bin.pose.x, bin.pose.y}, 0.5 * bin.size_m.head<2>(), bin.pose.yaw});
+    }
+    sim::OccupancyGrid grid;
+    grid.resolution_m = kResolution;
+    grid.origin = {s.workspace_min_m.x() - kMargin, s.workspace_min_m.y() - kMargin, 0.0};
+    grid.width = static_cast<int>(std::ceil(
+        (s.workspace_max_m.x() - s.workspace_min_m.x() + 2 * kMargin) / kResolution));
+    grid.height = static_cast<int>(std::ceil(
+        (s.workspace_max_m.y() - s.workspace_min_m.y() + 2 * kMargin) / kResolution));
+    grid.cells.assign(static_cast<std::size_t>(grid.width) * grid.height, 0);
+    const double grow = 0.5 * kResolution;
+    for (int iy = 0; iy < grid.height; ++iy) {
+      for (int ix = 0; ix < grid.width; ++ix) {
+        const Eigen::Vector2d c(grid.origin.x + (ix + 0.5) * kResolution,
+                                grid.origin.y + (iy + 0.5) * kResolution);
+        bool occupied = (c.array() < s.workspace_min_m.array() + grow).any() ||
+                        (c.array() > s.workspace_max_m.array() - grow).any();
+        for (std::size_t k = 0; !occupied && k < rects.size(); ++k) {
+          const Eigen::Vector2d d = Eigen::Rotation2Dd(-rects[k].yaw) * (c - rects[k].centre);
+          occupied = (d.array().abs() <= rects[k].half.array() + grow).all();
+        }
+        grid.cells[static_cast<std::size_t>(iy) * grid.width + ix] = occupied ? 100 : 0;
+      }
+    }
+    return std::make_shared<const OccupancyMap>(std::move(grid));
+  }
+
+  Costmap costmap_;
+  AStar astar_;
+  std::vector<sim::Pose2> table_poses_;
+};
+
 sim::NamedBasePose computePlacePose(const sim::Scenario& s, const sim::RobotModel& robot,
-                                    CellGeometry& cell, const sim::BinSpec& bin, std::size_t index,
+                                    CellGeometry& cell, RouteCheck& routes,
+                                    const sim::BinSpec& bin, std::size_t index,
                                     double part_radius_m, const CellPosesOptions& options) {
   const double half_base_y = 0.5 * robot.footprint_m().y();
   const Eigen::Vector2d c(bin.pose.x, bin.pose.y);
   const ArmConfig q_look = sim::toArmConfig(s.look_at_table_rad);
-  std::optional<sim::Pose2> best;
-  double best_distance = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, sim::Pose2>> usable;  // distance to the tray's centre, pose
   std::string why = "no face of the bin has room for the base to stand and back away 0.8 m";
   for (int face = 0; face < 4; ++face) {
     const double normal_yaw = bin.pose.yaw + face * M_PI_2;
@@ -375,15 +458,24 @@ sim::NamedBasePose computePlacePose(const sim::Scenario& s, const sim::RobotMode
       why = "no collision-free arm configuration above the bin from any free side";
       continue;
     }
-    const double d = (p - s.tray.center_m).norm();
-    if (d < best_distance - 1e-9) {
-      best_distance = d;
+    usable.emplace_back((p - s.tray.center_m).norm(), pose);
+  }
+  if (usable.empty()) {
+    fail(s, "/bins/" + std::to_string(index) + "/pose", "bin \"" + bin.id + "\": " + why);
+  }
+  // The side nearest the tray among those the base drives to from the table (the routes are
+  // planned for the nearest sides first, until one has them); the nearest side when none has.
+  std::stable_sort(usable.begin(), usable.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first - 1e-9; });
+  sim::Pose2 best = usable.front().second;
+  for (const auto& [distance, pose] : usable) {
+    if (routes.reachesFromTable(pose)) {
       best = pose;
+      break;
     }
   }
-  if (!best) fail(s, "/bins/" + std::to_string(index) + "/pose", "bin \"" + bin.id + "\": " + why);
-  const std::string side = best->y >= s.tray.center_m.y() ? "top" : "bottom";
-  return sim::NamedBasePose{"place_" + std::string(sim::toString(bin.part_class)), *best, side};
+  const std::string side = best.y >= s.tray.center_m.y() ? "top" : "bottom";
+  return sim::NamedBasePose{"place_" + std::string(sim::toString(bin.part_class)), best, side};
 }
 
 // Every 5 cm cell of the inner tray floor lies in some view point's footprint.
@@ -509,10 +601,13 @@ CellPosesSummary completeCellPoses(sim::Scenario& s, const sim::RobotModel& robo
     part_radius =
         std::max(part_radius, 0.5 * (spec.bbox_max_O_m - spec.bbox_min_O_m).head<2>().norm());
   }
+  std::optional<RouteCheck> routes;
   for (std::size_t i = 0; i < s.bins.size(); ++i) {
     sim::BinSpec& bin = s.bins[i];
     if (!bin.place_pose_id.empty()) continue;
-    sim::NamedBasePose place = computePlacePose(s, robot, cell, bin, i, part_radius, options);
+    if (!routes) routes.emplace(s, robot);
+    sim::NamedBasePose place =
+        computePlacePose(s, robot, cell, *routes, bin, i, part_radius, options);
     if (s.view_points.count(place.id) || s.candidate_base_poses.count(place.id)) {
       place.id = "place_" + bin.id;  // a hand-written pose already has the class's name
     }

@@ -3,7 +3,13 @@
 // table and the place poses by the bins, and must reach every goal.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -96,6 +102,79 @@ TEST_F(WorldNavigation, LeavesAPoseWedgedAgainstABin) {
 TEST_F(WorldNavigation, BacksIntoRoomWhereNoPathStartsFromThePose) {
   setup_.trial->teleportBase({-0.89, -2.85, -0.10});
   driveRoute({"place_cover_plate_a"});
+}
+
+// A user's layout, as a generated one that lost its whole trial: a 2.65 x 1.06 m table, the
+// plate A bin 1.2 m beside it, where the base cannot turn. The bin's face towards the slot is
+// the nearest to the tray and the arm reaches the bin from it, but the base that drove in with a
+// plate in the cup found no way to turn to its place pose, and every later part waited behind the
+// plate. The computed place pose must be one the base drives to from the table, and back.
+TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
+  namespace fs = std::filesystem;
+  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  doc.erase("view_points");
+  doc.erase("candidate_base_poses");
+  doc.erase("look_at_table_rad");
+  doc["workspace"]["min_m"] = {-5.38, -3.34};
+  doc["workspace"]["max_m"] = {5.67, 3.87};
+  doc["start_pose"] = {{"x", -4.0}, {"y", 2.6}, {"yaw_deg", 50.0}};
+  doc["tray"]["outer_size_m"] = {2.65, 1.06};
+  doc["tray"]["table_size_m"] = {2.65, 1.06};
+  doc["static_bodies"][0]["boxes"][0]["center_m"] = {-2.075, 0.0, 1.0};
+  doc["static_bodies"][1]["boxes"][0]["center_m"] = {2.075, 0.0, 1.0};
+  for (auto& bin : doc["bins"]) {
+    bin.erase("place_pose");
+    if (bin["id"] == "bin_cover_plate_a") {
+      bin["pose"] = {{"x", -0.76}, {"y", 2.07}, {"yaw_deg", 90.0}};
+    } else if (bin["id"] == "bin_cover_plate_b") {
+      bin["pose"] = {{"x", -4.54}, {"y", 0.38}, {"yaw_deg", 90.0}};
+    } else if (bin["id"] == "bin_l_bracket") {
+      bin["pose"] = {{"x", -3.94}, {"y", -2.6}, {"yaw_deg", 0.0}};
+    }
+  }
+  doc["parts"] = nlohmann::json::array();
+  const auto part = [&](const char* id, const char* part_class, double x, double y, double yaw) {
+    doc["parts"].push_back(
+        {{"id", id}, {"class", part_class}, {"pose", {{"x", x}, {"y", y}, {"yaw_deg", yaw}}}});
+  };
+  part("cover_plate_a_1", "cover_plate_a", -0.4486, 0.1211, 161.49);
+  part("cover_plate_b_1", "cover_plate_b", -0.9254, 0.1889, 30.83);
+  part("l_bracket_1", "l_bracket", 0.009, -0.0237, -90.25);
+  auto& order = doc["collection_order"];
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    if (order[i]["class"] == "battery_module") order.erase(i--);
+  }
+  const fs::path dir =
+      fs::temp_directory_path() / ("evb-slot-bin-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "slot_bin.json";
+  std::ofstream(file) << doc.dump(1);
+
+  testing::WorldRobot setup(file.string(), 1);
+  const auto place = setup.robot->namedBasePose("place_cover_plate_a");
+  ASSERT_TRUE(place);
+  // From every table pose: the base comes to the bin from wherever it grasped the part.
+  for (const NamedPose& from : setup.robot->candidateBasePoses()) {
+    if (from.id.rfind("place_", 0) == 0) continue;
+    setup.trial->teleportBase(from.pose);
+    for (const auto& [goal, target] : {std::pair{"place_cover_plate_a", *place},
+                                       std::pair{from.id.c_str(), from.pose}}) {
+      setup.robot->startNavigation(target);
+      Progress p;
+      const double t0 = setup.world->time();
+      while (setup.world->time() - t0 < 90.0) {
+        setup.trial->step(0.01);
+        p = setup.robot->navigationProgress();
+        if (p.state != Progress::State::kRunning) break;
+      }
+      EXPECT_EQ(p.state, Progress::State::kSucceeded)
+          << "from " << from.id << " to " << goal << " at (" << target.x << ", " << target.y
+          << ", " << target.yaw << "): " << p.reason;
+      if (p.state != Progress::State::kSucceeded) break;
+    }
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
