@@ -1,6 +1,9 @@
 // The search for a part and the operator's part in it.
 #include "server/mission/detection_driver.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "perception/object_model.h"
 #include "perception/tracker.h"
 #include "planning/arm_types.h"
@@ -119,8 +122,16 @@ void DetectionDriver::detected(sim::PartClass part_class, const Eigen::Isometry3
   detection_.part_class = part_class;
   detection_.X_WO = X_WO;
   detection_.part_id = ledger_.nameDetected(part_class, X_WO);
-  missionLog()->debug("t={:.1f}s: detected {} near {}", io_.time(), detection_.part_id,
-                      search_.nearestViewPoint(nav_.estimate()));
+  if (missionLog()->should_log(spdlog::level::debug)) {
+    const Eigen::Vector3d p = X_WO.translation();
+    const Eigen::Vector3d x = X_WO.linear().col(0);
+    const double tilt_deg =
+        std::acos(std::clamp(X_WO.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+    missionLog()->debug(
+        "t={:.1f}s: detected {} near {} at ({:.4f}, {:.4f}, {:.4f}), yaw {:.2f} deg, tilt {:.2f} deg",
+        io_.time(), detection_.part_id, search_.nearestViewPoint(nav_.estimate()), p.x(), p.y(),
+        p.z(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, tilt_deg);
+  }
   if (!detection_.part_id.empty()) {
     PartLog& log = ledger_.log(detection_.part_id);
     ++log.detections;
