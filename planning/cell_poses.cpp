@@ -341,12 +341,17 @@ bool carriedPartClear(const sim::Scenario& s, const CellGeometry& cell, const si
 class RouteCheck {
  public:
   RouteCheck(const sim::Scenario& s, const sim::RobotModel& robot)
-      : costmap_(surveyMap(s), [&] {
+      : costmap_(floorPlan(s), [&] {
           CostmapConfig config;
           config.footprint = navRobotParams(robot).footprint;
           return config;
         }()) {
-    for (const auto& [id, pose] : s.candidate_base_poses) table_poses_.push_back(pose.pose);
+    for (const auto& [id, pose] : s.candidate_base_poses) {
+      const bool beside_a_bin = std::any_of(s.bins.begin(), s.bins.end(), [&](const auto& bin) {
+        return bin.place_pose_id == id;
+      });
+      if (!beside_a_bin) table_poses_.push_back(pose.pose);
+    }
   }
 
   /// True when the routes from every candidate base pose to `pose` are planned: the base comes
@@ -364,7 +369,7 @@ class RouteCheck {
   // that cross that height, the bins (solid: the base never enters one) and the walls around the
   // workspace. A cell is occupied when a rectangle overlaps it (its centre within the rectangle
   // grown by half a cell).
-  static std::shared_ptr<const OccupancyMap> surveyMap(const sim::Scenario& s) {
+  static std::shared_ptr<const OccupancyMap> floorPlan(const sim::Scenario& s) {
     constexpr double kResolution = 0.05, kMargin = 0.25, kLaserHeight = 0.117;
     struct Rect {
       Eigen::Vector2d centre, half;
