@@ -28,7 +28,8 @@ std::shared_ptr<spdlog::logger> logger() {
 
 }  // namespace
 
-Navigator::Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig config)
+Navigator::Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig config,
+                     std::shared_ptr<const OccupancyMap> localisation_map)
     : config_(config),
       map_(map),
       costmap_(map, withFootprint(config.costmap, config.robot.footprint)),
@@ -42,7 +43,12 @@ Navigator::Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig co
         t.yaw_tolerance_rad = config.yaw_tolerance_rad;
         return t;
       }()),
-      amcl_(map, config.amcl) {}
+      amcl_(localisation_map ? localisation_map : map, [&] {
+        AmclConfig amcl = config.amcl;
+        // A fine map needs no finer field (the upsampling only smooths a coarse map's steps).
+        if (localisation_map) amcl.likelihood_upsample = 1;
+        return amcl;
+      }()) {}
 
 void Navigator::initializePose(const sim::Pose2& pose, double sigma_xy_m, double sigma_yaw_rad) {
   amcl_.initialize(pose, sigma_xy_m, sigma_yaw_rad);

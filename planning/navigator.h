@@ -74,7 +74,11 @@ struct NavStats {
 /// the costmap keep running while idle. Not thread-safe.
 class Navigator {
  public:
-  Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig config = {});
+  /// `map` is what the costmap and the planner work on. AMCL's likelihood field is built from
+  /// `localisation_map` when given: a finer survey of the same static scene. The field is only as
+  /// true as the map's cells, and a face that is not on a cell boundary shows up to a cell off.
+  Navigator(std::shared_ptr<const OccupancyMap> map, NavigatorConfig config = {},
+            std::shared_ptr<const OccupancyMap> localisation_map = nullptr);
 
   /// Initialises AMCL at the (known, uncertain) start pose.
   void initializePose(const sim::Pose2& pose, double sigma_xy_m = 0.05,

@@ -45,6 +45,8 @@ struct CellKnowledge {
   const sim::Scenario& scenario;
   const sim::RobotModel& robot;
   std::shared_ptr<const planning::OccupancyMap> map;
+  // A finer survey of the same scene for localisation only; null: `map`.
+  std::shared_ptr<const planning::OccupancyMap> localisation_map = nullptr;
 };
 
 class KmrRobot final : public skills::Robot {

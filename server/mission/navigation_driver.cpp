@@ -9,8 +9,11 @@ namespace evb::mission {
 
 NavigationDriver::NavigationDriver(RobotIo& io, std::shared_ptr<const planning::OccupancyMap> map,
                                    planning::NavigatorConfig config,
-                                   NavigationDriverOptions options)
-    : io_(io), navigator_(std::move(map), std::move(config)), options_(options) {}
+                                   NavigationDriverOptions options,
+                                   std::shared_ptr<const planning::OccupancyMap> localisation_map)
+    : io_(io),
+      navigator_(std::move(map), std::move(config), std::move(localisation_map)),
+      options_(options) {}
 
 void NavigationDriver::update() {
   const sim::ProfileScope timed(sim::ProfileSection::kNavControl);

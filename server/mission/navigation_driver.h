@@ -26,8 +26,10 @@ class NavigationDriver {
   using DrivePlanned =
       std::function<void(const sim::Pose2& goal, const sim::Pose2& from, const planning::Path2&)>;
 
+  /// `localisation_map`: a finer survey for AMCL (see planning::Navigator); null: `map`.
   NavigationDriver(RobotIo& io, std::shared_ptr<const planning::OccupancyMap> map,
-                   planning::NavigatorConfig config, NavigationDriverOptions options);
+                   planning::NavigatorConfig config, NavigationDriverOptions options,
+                   std::shared_ptr<const planning::OccupancyMap> localisation_map = nullptr);
 
   void setDrivePlannedListener(DrivePlanned listener) { on_drive_planned_ = std::move(listener); }
 

@@ -12,9 +12,14 @@
 namespace evb::mission {
 namespace {
 
-// The map the robot navigates on: the static scene at laser height, as a survey would give.
-std::shared_ptr<const planning::OccupancyMap> surveyMap(sim::World& world) {
+constexpr double kLocalisationMapResolution_m = 0.01;
+
+// The map the robot navigates on: the static scene at laser height, as a survey would give, in
+// cells of `resolution_m`.
+std::shared_ptr<const planning::OccupancyMap> surveyMap(sim::World& world,
+                                                        double resolution_m = 0.05) {
   sim::OccupancyMapOptions map_options;
+  map_options.resolution_m = resolution_m;
   const sim::Pose2 start = world.scenario().start_pose;
   map_options.reachable_from = Eigen::Vector2d(start.x, start.y);
   const sim::OccupancyGrid grid =
@@ -68,7 +73,12 @@ SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
   if (robot_options.models_dir.empty()) {
     robot_options.models_dir = perception::defaultModelsDir(options.source_root);
   }
-  const CellKnowledge cell{world_->scenario(), world_->robot(), surveyMap(*world_)};
+  // Localisation gets a 1 cm survey: in 5 cm cells a table edge sized to the cm (a user's or a
+  // generated layout) is up to 5 cm off, and AMCL's estimate beside it was 2 cm off. 1 cm keeps
+  // faces on 5 cm multiples (the shipped layouts') exact as before, and the field costs the same
+  // per beam.
+  const CellKnowledge cell{world_->scenario(), world_->robot(), surveyMap(*world_),
+                           surveyMap(*world_, kLocalisationMapResolution_m)};
   robot_ = std::make_unique<KmrRobot>(*io_, cell, seeds_, ledger_, robot_options);
   person_ = std::make_unique<SimulatedOperatorAgent>(
       *world_, *io_, robot_->desk(), robot_->tracker(), ledger_,

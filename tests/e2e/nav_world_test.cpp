@@ -177,5 +177,47 @@ TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
   fs::remove_all(dir);
 }
 
+// A table sized to the cm, as users' and generated layouts have it: its long edges at +-0.61 m
+// lie inside a 5 cm cell of the survey map, and with AMCL on that map the estimate at the view
+// points beside them was 2 cm off the true pose (the map's table one cell wider than the real
+// one). On the 1 cm localisation map it must stay within 1 cm.
+TEST(Localisation, StaysTrueBesideATableEdgeBetweenMapCells) {
+  namespace fs = std::filesystem;
+  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  doc.erase("view_points");
+  doc.erase("candidate_base_poses");
+  doc.erase("look_at_table_rad");
+  for (auto& bin : doc["bins"]) bin.erase("place_pose");
+  doc["tray"]["outer_size_m"] = {2.63, 1.22};
+  doc["tray"]["table_size_m"] = {2.63, 1.22};
+  doc["static_bodies"][0]["boxes"][0]["center_m"] = {-2.065, 0.0, 1.0};
+  doc["static_bodies"][1]["boxes"][0]["center_m"] = {2.065, 0.0, 1.0};
+  const fs::path dir = fs::temp_directory_path() / ("evb-cm-table-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path file = dir / "cm_table.json";
+  std::ofstream(file) << doc.dump(1);
+
+  testing::WorldRobot setup(file.string(), 1);
+  std::vector<NamedPose> views = setup.robot->viewPoints(std::nullopt);
+  ASSERT_FALSE(views.empty());
+  for (const NamedPose& view : views) {
+    setup.robot->startNavigation(view.pose);
+    Progress p;
+    const double t0 = setup.world->time();
+    while (setup.world->time() - t0 < 90.0) {
+      setup.trial->step(0.01);
+      p = setup.robot->navigationProgress();
+      if (p.state != Progress::State::kRunning) break;
+    }
+    ASSERT_EQ(p.state, Progress::State::kSucceeded) << view.id << ": " << p.reason;
+    const sim::Pose2 estimate = setup.robot->estimatedBasePose();
+    const sim::Pose2 truth = setup.world->trueBasePose();
+    EXPECT_LT(std::hypot(estimate.x - truth.x, estimate.y - truth.y), 0.01) << view.id;
+    EXPECT_LT(std::abs(std::remainder(estimate.yaw - truth.yaw, 2 * M_PI)), 0.005) << view.id;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace evb::skills
