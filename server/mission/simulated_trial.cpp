@@ -74,9 +74,9 @@ SimulatedTrial::SimulatedTrial(const SimulatedTrialOptions& options)
     robot_options.models_dir = perception::defaultModelsDir(options.source_root);
   }
   // Localisation gets a 1 cm survey: in 5 cm cells a table edge sized to the cm (a user's or a
-  // generated layout) is up to 5 cm off, and AMCL's estimate beside it was 2 cm off. 1 cm keeps
-  // faces on 5 cm multiples (the shipped layouts') exact as before, and the field costs the same
-  // per beam.
+  // generated layout) is up to 5 cm off, and AMCL's estimate beside it was 2 cm off. At 1 cm,
+  // faces on 5 cm multiples (the shipped layouts') still fall on cell boundaries, and the field
+  // costs the same per beam.
   const CellKnowledge cell{world_->scenario(), world_->robot(), surveyMap(*world_),
                            surveyMap(*world_, kLocalisationMapResolution_m)};
   robot_ = std::make_unique<KmrRobot>(*io_, cell, seeds_, ledger_, robot_options);
