@@ -347,9 +347,8 @@ class RouteCheck {
           return config;
         }()) {
     for (const auto& [id, pose] : s.candidate_base_poses) {
-      const bool beside_a_bin = std::any_of(s.bins.begin(), s.bins.end(), [&](const auto& bin) {
-        return bin.place_pose_id == id;
-      });
+      const bool beside_a_bin = std::any_of(
+          s.bins.begin(), s.bins.end(), [&](const auto& bin) { return bin.place_pose_id == id; });
       if (!beside_a_bin) table_poses_.push_back(pose.pose);
     }
   }
@@ -376,7 +375,8 @@ class RouteCheck {
       double yaw;
     };
     std::vector<Rect> rects;
-    rects.push_back({s.tray.center_m, 0.5 * s.tray.table_size_m.cwiseMax(s.tray.outer_size_m), 0.0});
+    rects.push_back(
+        {s.tray.center_m, 0.5 * s.tray.table_size_m.cwiseMax(s.tray.outer_size_m), 0.0});
     for (const sim::StaticBodySpec& body : s.static_bodies) {
       for (const sim::StaticBox& box : body.boxes) {
         if (std::abs(box.center_m.z() - kLaserHeight) > 0.5 * box.size_m.z()) continue;
@@ -389,10 +389,10 @@ class RouteCheck {
     sim::OccupancyGrid grid;
     grid.resolution_m = kResolution;
     grid.origin = {s.workspace_min_m.x() - kMargin, s.workspace_min_m.y() - kMargin, 0.0};
-    grid.width = static_cast<int>(std::ceil(
-        (s.workspace_max_m.x() - s.workspace_min_m.x() + 2 * kMargin) / kResolution));
-    grid.height = static_cast<int>(std::ceil(
-        (s.workspace_max_m.y() - s.workspace_min_m.y() + 2 * kMargin) / kResolution));
+    grid.width = static_cast<int>(
+        std::ceil((s.workspace_max_m.x() - s.workspace_min_m.x() + 2 * kMargin) / kResolution));
+    grid.height = static_cast<int>(
+        std::ceil((s.workspace_max_m.y() - s.workspace_min_m.y() + 2 * kMargin) / kResolution));
     grid.cells.assign(static_cast<std::size_t>(grid.width) * grid.height, 0);
     const double grow = 0.5 * kResolution;
     for (int iy = 0; iy < grid.height; ++iy) {
@@ -417,9 +417,9 @@ class RouteCheck {
 };
 
 sim::NamedBasePose computePlacePose(const sim::Scenario& s, const sim::RobotModel& robot,
-                                    CellGeometry& cell, RouteCheck& routes,
-                                    const sim::BinSpec& bin, std::size_t index,
-                                    double part_radius_m, const CellPosesOptions& options) {
+                                    CellGeometry& cell, RouteCheck& routes, const sim::BinSpec& bin,
+                                    std::size_t index, double part_radius_m,
+                                    const CellPosesOptions& options) {
   const double half_base_y = 0.5 * robot.footprint_m().y();
   const Eigen::Vector2d c(bin.pose.x, bin.pose.y);
   const ArmConfig q_look = sim::toArmConfig(s.look_at_table_rad);

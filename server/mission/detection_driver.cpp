@@ -125,10 +125,10 @@ void DetectionDriver::detected(sim::PartClass part_class, const Eigen::Isometry3
   if (missionLog()->should_log(spdlog::level::debug)) {
     const Eigen::Vector3d p = X_WO.translation();
     const Eigen::Vector3d x = X_WO.linear().col(0);
-    const double tilt_deg =
-        std::acos(std::clamp(X_WO.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+    const double tilt_deg = std::acos(std::clamp(X_WO.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
     missionLog()->debug(
-        "t={:.1f}s: detected {} near {} at ({:.4f}, {:.4f}, {:.4f}), yaw {:.2f} deg, tilt {:.2f} deg",
+        "t={:.1f}s: detected {} near {} at ({:.4f}, {:.4f}, {:.4f}), yaw {:.2f} deg, tilt {:.2f} "
+        "deg",
         io_.time(), detection_.part_id, search_.nearestViewPoint(nav_.estimate()), p.x(), p.y(),
         p.z(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, tilt_deg);
   }

@@ -2,13 +2,11 @@
 // robot drives the routes the mission drives, between the view points, the candidate poses by the
 // table and the place poses by the bins, and must reach every goal.
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -25,6 +23,46 @@ struct Leg {
   std::string reason;
 };
 
+// Drives to `goal` for at most `limit_s` of sim time; the progress it ended with.
+Progress driveTo(testing::WorldRobot& setup, const sim::Pose2& goal, double limit_s = 90.0) {
+  setup.robot->startNavigation(goal);
+  Progress p = Progress::running();
+  const double t0 = setup.world->time();
+  while (setup.world->time() - t0 < limit_s) {
+    setup.trial->step(0.01);
+    p = setup.robot->navigationProgress();
+    if (p.state != Progress::State::kRunning) break;
+  }
+  return p;
+}
+
+// The mini layout without its hand-written poses, to be edited into a user's layout.
+nlohmann::json miniWithoutPoses() {
+  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  doc.erase("view_points");
+  doc.erase("candidate_base_poses");
+  doc.erase("look_at_table_rad");
+  for (auto& bin : doc["bins"]) bin.erase("place_pose");
+  return doc;
+}
+
+// A layout written to a folder of its own outside assets/, removed with it.
+class LayoutFile {
+ public:
+  LayoutFile(const nlohmann::json& doc, const std::string& name)
+      : dir_(std::filesystem::temp_directory_path() /
+             ("evb-" + name + "-" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(dir_);
+    std::ofstream(path()) << doc.dump(1);
+  }
+  ~LayoutFile() { std::filesystem::remove_all(dir_); }
+  std::string path() const { return (dir_ / "layout.json").string(); }
+
+ private:
+  std::filesystem::path dir_;
+};
+
 class WorldNavigation : public ::testing::Test {
  protected:
   WorldNavigation() : setup_("case_a", 3), world(setup_.world), robot(setup_.robot) {}
@@ -36,20 +74,10 @@ class WorldNavigation : public ::testing::Test {
       leg.reason = "unknown goal";
       return leg;
     }
-    robot->startNavigation(*goal);
     const double t0 = world->time();
-    while (world->time() - t0 < limit_s) {
-      setup_.trial->step(0.01);
-      const Progress p = robot->navigationProgress();
-      if (p.state == Progress::State::kSucceeded) {
-        leg.reached = true;
-        break;
-      }
-      if (p.state == Progress::State::kFailed) {
-        leg.reason = p.reason;
-        break;
-      }
-    }
+    const Progress p = driveTo(setup_, *goal, limit_s);
+    leg.reached = p.state == Progress::State::kSucceeded;
+    if (p.state == Progress::State::kFailed) leg.reason = p.reason;
     leg.sim_time_s = world->time() - t0;
     if (!leg.reached && leg.reason.empty()) leg.reason = "still driving";
     if (leg.reached) {
@@ -110,12 +138,7 @@ TEST_F(WorldNavigation, BacksIntoRoomWhereNoPathStartsFromThePose) {
 // plate in the cup found no way to turn to its place pose, and every later part waited behind the
 // plate. The computed place pose must be one the base drives to from the table, and back.
 TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
-  namespace fs = std::filesystem;
-  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
-  nlohmann::json doc = nlohmann::json::parse(in);
-  doc.erase("view_points");
-  doc.erase("candidate_base_poses");
-  doc.erase("look_at_table_rad");
+  nlohmann::json doc = miniWithoutPoses();
   doc["workspace"]["min_m"] = {-5.38, -3.34};
   doc["workspace"]["max_m"] = {5.67, 3.87};
   doc["start_pose"] = {{"x", -4.0}, {"y", 2.6}, {"yaw_deg", 50.0}};
@@ -124,7 +147,6 @@ TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
   doc["static_bodies"][0]["boxes"][0]["center_m"] = {-2.075, 0.0, 1.0};
   doc["static_bodies"][1]["boxes"][0]["center_m"] = {2.075, 0.0, 1.0};
   for (auto& bin : doc["bins"]) {
-    bin.erase("place_pose");
     if (bin["id"] == "bin_cover_plate_a") {
       bin["pose"] = {{"x", -0.76}, {"y", 2.07}, {"yaw_deg", 90.0}};
     } else if (bin["id"] == "bin_cover_plate_b") {
@@ -145,36 +167,24 @@ TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
   for (std::size_t i = 0; i < order.size(); ++i) {
     if (order[i]["class"] == "battery_module") order.erase(i--);
   }
-  const fs::path dir =
-      fs::temp_directory_path() / ("evb-slot-bin-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / "slot_bin.json";
-  std::ofstream(file) << doc.dump(1);
+  const LayoutFile file(doc, "slot-bin");
 
-  testing::WorldRobot setup(file.string(), 1);
+  testing::WorldRobot setup(file.path(), 1);
   const auto place = setup.robot->namedBasePose("place_cover_plate_a");
   ASSERT_TRUE(place);
   // From every table pose: the base comes to the bin from wherever it grasped the part.
   for (const NamedPose& from : setup.robot->candidateBasePoses()) {
     if (from.id.rfind("place_", 0) == 0) continue;
     setup.trial->teleportBase(from.pose);
-    for (const auto& [goal, target] : {std::pair{"place_cover_plate_a", *place},
-                                       std::pair{from.id.c_str(), from.pose}}) {
-      setup.robot->startNavigation(target);
-      Progress p;
-      const double t0 = setup.world->time();
-      while (setup.world->time() - t0 < 90.0) {
-        setup.trial->step(0.01);
-        p = setup.robot->navigationProgress();
-        if (p.state != Progress::State::kRunning) break;
-      }
+    for (const auto& [goal, target] :
+         {std::pair{"place_cover_plate_a", *place}, std::pair{from.id.c_str(), from.pose}}) {
+      const Progress p = driveTo(setup, target);
       EXPECT_EQ(p.state, Progress::State::kSucceeded)
-          << "from " << from.id << " to " << goal << " at (" << target.x << ", " << target.y
-          << ", " << target.yaw << "): " << p.reason;
+          << "from " << from.id << " to " << goal << " at (" << target.x << ", " << target.y << ", "
+          << target.yaw << "): " << p.reason;
       if (p.state != Progress::State::kSucceeded) break;
     }
   }
-  fs::remove_all(dir);
 }
 
 // A table sized to the cm, as users' and generated layouts have it: its long edges at +-0.61 m
@@ -182,41 +192,24 @@ TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
 // points beside them was 2 cm off the true pose (the map's table one cell wider than the real
 // one). On the 1 cm localisation map it must stay within 1 cm.
 TEST(Localisation, StaysTrueBesideATableEdgeBetweenMapCells) {
-  namespace fs = std::filesystem;
-  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
-  nlohmann::json doc = nlohmann::json::parse(in);
-  doc.erase("view_points");
-  doc.erase("candidate_base_poses");
-  doc.erase("look_at_table_rad");
-  for (auto& bin : doc["bins"]) bin.erase("place_pose");
+  nlohmann::json doc = miniWithoutPoses();
   doc["tray"]["outer_size_m"] = {2.63, 1.22};
   doc["tray"]["table_size_m"] = {2.63, 1.22};
   doc["static_bodies"][0]["boxes"][0]["center_m"] = {-2.065, 0.0, 1.0};
   doc["static_bodies"][1]["boxes"][0]["center_m"] = {2.065, 0.0, 1.0};
-  const fs::path dir = fs::temp_directory_path() / ("evb-cm-table-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path file = dir / "cm_table.json";
-  std::ofstream(file) << doc.dump(1);
+  const LayoutFile file(doc, "cm-table");
 
-  testing::WorldRobot setup(file.string(), 1);
+  testing::WorldRobot setup(file.path(), 1);
   std::vector<NamedPose> views = setup.robot->viewPoints(std::nullopt);
   ASSERT_FALSE(views.empty());
   for (const NamedPose& view : views) {
-    setup.robot->startNavigation(view.pose);
-    Progress p;
-    const double t0 = setup.world->time();
-    while (setup.world->time() - t0 < 90.0) {
-      setup.trial->step(0.01);
-      p = setup.robot->navigationProgress();
-      if (p.state != Progress::State::kRunning) break;
-    }
+    const Progress p = driveTo(setup, view.pose);
     ASSERT_EQ(p.state, Progress::State::kSucceeded) << view.id << ": " << p.reason;
     const sim::Pose2 estimate = setup.robot->estimatedBasePose();
     const sim::Pose2 truth = setup.world->trueBasePose();
     EXPECT_LT(std::hypot(estimate.x - truth.x, estimate.y - truth.y), 0.01) << view.id;
     EXPECT_LT(std::abs(std::remainder(estimate.yaw - truth.yaw, 2 * M_PI)), 0.005) << view.id;
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace
