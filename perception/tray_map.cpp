@@ -93,6 +93,7 @@ void TrayMap::integrate(const std::vector<float>& depth_m, const sim::CameraIntr
   }
   std::vector<double> sum(height_m_.size(), 0.0);
   std::vector<int> count(height_m_.size(), 0);
+  std::vector<double> top(height_m_.size(), -std::numeric_limits<double>::infinity());
   const Eigen::Matrix3d R = X_WC.linear();
   const Eigen::Vector3d t = X_WC.translation();
   for (int v = 0; v < intrinsics.height; ++v) {
@@ -104,13 +105,20 @@ void TrayMap::integrate(const std::vector<float>& depth_m, const sim::CameraIntr
       const Eigen::Vector3d p_W = R * p_C + t;
       const int i = index(p_W.head<2>());
       if (i < 0) continue;
-      sum[i] += p_W.z() - floor_.floor_z_m;
+      const double height = p_W.z() - floor_.floor_z_m;
+      sum[i] += height;
       ++count[i];
+      const double sigma = config_.depth_noise_coeff * static_cast<double>(d) * d;
+      top[i] = std::max(top[i], height - config_.top_noise_sigmas * sigma);
     }
   }
   for (std::size_t i = 0; i < height_m_.size(); ++i) {
     if (count[i] == 0) continue;
-    height_m_[i] = static_cast<float>(sum[i] / count[i]);
+    // The mean decides whether the cell holds something (a part's edge across it must not grow
+    // the part by a cell); the highest pixel, less the noise, how high it stands.
+    const double mean = sum[i] / count[i];
+    height_m_[i] =
+        static_cast<float>(mean > config_.occupied_height_m ? std::max(mean, top[i]) : mean);
     observed_[i] = 1;
   }
 }

@@ -55,6 +55,11 @@ struct TrayMapConfig {
   double wall_margin_m = 0.01;        // cells this close to the walls are not mapped
   int min_blob_cells = 12;            // smaller regions are noise or a part's sliver
   double max_hidden_extent_m = 0.08;  // unobserved cells beyond this leave a blob unbounded
+  /// The camera's depth noise, sigma = coeff * z^2 (its data sheet's figure). A cell higher than
+  /// occupied_height_m reads at least its highest pixel less this many sigmas: a thin wall's top
+  /// is a few of the pixels a side view puts in its cell, and their mean reads it half as tall.
+  double depth_noise_coeff = 0.001;
+  double top_noise_sigmas = 3.0;
 };
 
 class TrayMap {
@@ -62,8 +67,9 @@ class TrayMap {
   explicit TrayMap(TrayFloor floor, TrayMapConfig config = {});
 
   /// Adds a depth image (z along the optical axis, 0 = invalid) taken from the camera pose X_WC,
-  /// the robot's estimate. Every cell the image sees takes the mean height of its pixels; cells
-  /// it does not see keep what was known.
+  /// the robot's estimate. Every cell the image sees takes the mean height of its pixels (where
+  /// that is above the occupied height, its highest pixel less the noise allowance if higher);
+  /// cells it does not see keep what was known.
   void integrate(const std::vector<float>& depth_m, const sim::CameraIntrinsics& intrinsics,
                  const Eigen::Isometry3d& X_WC);
 

@@ -172,5 +172,34 @@ TEST_F(TrayMapTest, ABracketCutByItsLegsShadowIsAlsoOneJoinedBlob) {
   EXPECT_EQ(blobs.size(), 3U);
 }
 
+TEST_F(TrayMapTest, ABracketsLegAcrossTwoCellsStillStandsAtItsHeight) {
+  // Seen from its outer side, the leg's side face (floor to top) puts many pixels in the cells
+  // under the leg's 4 mm top, and when the top lies across two cells each holds only half of the
+  // top's pixels: their mean read ~35 mm of the 60, too low for any blob to hold a bracket.
+  const auto bracket = sim::PartClass::kLBracket;
+  // The map's rows start at y = -0.59 every 5 mm; the leg's outer face is 30 mm from the centre.
+  for (const double across : {0.0, 0.0025}) {
+    const Eigen::Vector2d at(0.1, -0.05 - across);
+    for (const double height : {0.35, 0.5, 0.65}) {
+      for (const double distance : {0.4, 0.7}) {
+        const TrayMap map = mapOf({{bracket, flatPose(at.x(), at.y(), TrayScene::kFloorZ, 0.0)}},
+                                  lookAt({at.x(), at.y() - distance, TrayScene::kFloorZ + height},
+                                         {at.x(), at.y(), TrayScene::kFloorZ}));
+        double top = 0.0;
+        bool holds = false;
+        for (const TrayBlob& blob : map.blobs()) {
+          if ((blob.center_W - at).norm() > 0.04) continue;
+          top = std::max(top, blob.top_height_m);
+          holds = holds || blobMayHold(blob, model(bracket), model_pointers_);
+        }
+        SCOPED_TRACE(::testing::Message() << "leg " << 1e3 * across << " mm across, camera "
+                                          << height << " m up, " << distance << " m out");
+        EXPECT_NEAR(top, 0.06, 0.004);
+        EXPECT_TRUE(holds);
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace evb::perception
