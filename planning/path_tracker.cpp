@@ -7,6 +7,19 @@
 
 namespace evb::planning {
 
+namespace {
+
+// The speed from which the base stops in `distance` decelerating at most `decel`, with `gain`
+// as the slope at the goal: v = sqrt(2 a d + c^2) - c, c = a / gain. Its deceleration is
+// a v / (v + c) < a everywhere (the least of sqrt(2 a d) and gain * d asks 2a where they meet),
+// and it reaches the goal in finite time instead of creeping toward it.
+double brakingSpeed(double distance, double decel, double gain) {
+  const double c = decel / gain;
+  return std::sqrt(2.0 * decel * distance + c * c) - c;
+}
+
+}  // namespace
+
 PathTracker::PathTracker(PathTrackerConfig config) : config_(config) {}
 
 void PathTracker::reset(const BaseTwist& current) { last_ = current; }
@@ -100,8 +113,7 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   // coupling (the base should not outrun its yaw profile).
   const double decel = config_.decel_fraction * L.max_linear_accel_mps2;
   double v = L.max_linear_speed_mps;
-  v = std::min(v, std::sqrt(2.0 * decel * remaining));
-  v = std::min(v, config_.position_gain * remaining);
+  v = std::min(v, brakingSpeed(remaining, decel, config_.position_gain));
   const double c_lo = config_.stop_clearance_m, c_hi = config_.slow_clearance_m;
   const double slow = std::clamp((clearance_m - c_lo) / (c_hi - c_lo), 0.0, 1.0);
   v = std::min(v, L.max_linear_speed_mps *
@@ -121,11 +133,10 @@ TrackerOutput PathTracker::compute(const Path2& band, const sim::Pose2& robot, d
   Eigen::Vector2d v_W = Eigen::Vector2d::Zero();
   if (d_carrot > 1e-6) v_W = to_carrot / d_carrot * std::min(v, d_carrot / std::max(dt_s, 1e-3));
 
-  // Yaw rate: proportional, bounded so it can still stop at the target yaw.
+  // Yaw rate: the braking profile of the yaw error (it stops at the target yaw).
   const double alpha = config_.decel_fraction * L.max_angular_accel_radps2;
-  double wz = config_.yaw_gain * yaw_err;
-  const double w_brake = std::sqrt(2.0 * alpha * std::abs(yaw_err));
-  wz = std::clamp(wz, -w_brake, w_brake);
+  const double wz =
+      std::copysign(brakingSpeed(std::abs(yaw_err), alpha, config_.yaw_gain), yaw_err);
 
   const double c = std::cos(robot.yaw), s = std::sin(robot.yaw);
   BaseTwist desired{c * v_W.x() + s * v_W.y(), -s * v_W.x() + c * v_W.y(), wz};

@@ -16,8 +16,10 @@ struct PathTrackerConfig {
   double tight_yaw_error_rad = 0.15;  // in tight spaces translation fades out at this yaw error
   double tight_lookahead_m = 0.2;  // carrot distance where clearance is tight (less corner cutting)
   double final_approach_m = 0.4;   // closer than this to the goal the carrot is the goal itself
-  double position_gain = 1.2;      // 1/s, final approach
-  double yaw_gain = 1.5;           // 1/s
+  // Slopes of the braking profiles at the goal (path_tracker.cpp). The speed was the least of
+  // sqrt(2 a d) and 1.2 d: the base crept over the last 75 cm for ~2.8 s of every stop.
+  double position_gain = 4.0;      // 1/s
+  double yaw_gain = 3.0;           // 1/s
   double decel_fraction = 0.6;     // plan stops with this fraction of the acceleration limits
   double slow_clearance_m = 0.35;  // footprint clearance below which the speed scales down
   double stop_clearance_m = 0.03;  // ... down to min_slow_factor at this clearance

@@ -20,4 +20,5 @@ evb_add_test_suite(evb_nav_tests unit
     nav_navigator_test.cpp
     eband_test.cpp
     amcl_test.cpp
+    path_tracker_test.cpp
   LIBS evb_planning)
