@@ -350,6 +350,7 @@ SelfInitResult SelfInitializer::initialise(const sim::RgbdFrame& frame,
     }
     if (!whole) {
       ++outside;
+      result.cut_by_edge.push_back(hypothesis.X_WO);
       continue;
     }
     // Seen from straight above, a module's top corner and the bottom corner below it project onto

@@ -83,6 +83,9 @@ struct SelfInitResult {
   int tracked = 0;                                         // tried through the tracker
   EdgeDepthAgreement edge_depth;                           // of `track`'s pose
   std::string reason;                                      // why nothing was accepted
+  /// The hypotheses left untried because an init point lay outside the image: another view may
+  /// show them whole.
+  std::vector<Eigen::Isometry3d> cut_by_edge;
   double elapsed_ms = 0.0;
   double cpu_ms = 0.0;
 };

@@ -66,8 +66,7 @@ void DetectionDriver::search(sim::PartClass part_class) {
   const Eigen::Isometry3d X_WC = cameraPoseEstimate();
   search_.integrate(frame, X_WC);
   if (search_.trustsTrayMap(part_class) && !search_.mayBeInView(part_class, X_WC)) {
-    const std::string view_point = search_.nearestViewPoint(nav_.estimate());
-    search_.exhaust(view_point, part_class);
+    const std::string view_point = search_.searchedInVain(nav_.estimate(), part_class);
     ++depth_skips_;
     progress_ = skills::Progress::failed(
         "not_detected: no " + std::string(sim::toString(part_class)) + " in view (near " +
@@ -102,12 +101,13 @@ void DetectionDriver::search(sim::PartClass part_class) {
     const std::string view_point = search_.nearestViewPoint(nav_.estimate());
     missionLog()->debug("t={:.1f}s: self-initialisation near {}: {}", io_.time(), view_point,
                         result.reason);
+    search_.cutByEdge(part_class, result.cut_by_edge);
     // A part cut by the image's edge, or nothing of its size in view, is for another view point
     // to show; a person is asked only about a part the robot sees whole but cannot resolve, or
     // once every view point was searched in vain.
     const bool person_may_help = result.tracked > 0 || !search_.trustsTrayMap(part_class);
     if (mode_ == OperatorMode::kNone || !person_may_help) {
-      search_.exhaust(view_point, part_class);
+      search_.searchedInVain(nav_.estimate(), part_class);
       progress_ =
           skills::Progress::failed("not_detected: " + result.reason + " (near " + view_point + ")");
       return;
@@ -152,8 +152,7 @@ void DetectionDriver::onVerdict(const DeskVerdict& verdict) {
     }
     case DeskVerdict::Kind::kDeclined: {
       // The operator sees no part of the class from here: this view point is done for it.
-      const std::string view_point = search_.nearestViewPoint(nav_.estimate());
-      search_.exhaust(view_point, verdict.part_class);
+      const std::string view_point = search_.searchedInVain(nav_.estimate(), verdict.part_class);
       progress_ = skills::Progress::failed("not_detected: no " + class_name + " in view (near " +
                                            view_point + ")");
       return;

@@ -41,9 +41,15 @@ void PartSearch::integrate(const sim::RgbdFrame& frame, const Eigen::Isometry3d&
 // down): within this distance of their centres, parts are neighbours.
 constexpr double kNeighbourDistance_m = 0.6;
 
+// Guesses of one part from two views, or of one blob (a half turn, a corner), lie this close.
+constexpr double kSamePart_m = 0.05;
+
 void PartSearch::clearPart(const Eigen::Isometry3d& X_WO, sim::PartClass part_class) {
   tray_map_.clearPart(X_WO, tracker_.model(part_class), 0.02);
   const Eigen::Vector2d gone = X_WO.translation().head<2>();
+  std::erase_if(cut_, [&](const CutPart& cut) {
+    return (cut.X_WO.translation().head<2>() - gone).norm() <= kSamePart_m;
+  });
   std::erase_if(set_aside_, [&](const SetAside& entry) {
     return entry.until == Until::kNeighbourLeaves &&
            (entry.position - gone).norm() <= kNeighbourDistance_m;
@@ -113,6 +119,20 @@ Eigen::Isometry3d PartSearch::viewPointCamera(const sim::Pose2& view_pose) const
 }
 
 std::vector<skills::NamedPose> PartSearch::viewPoints(std::optional<sim::PartClass> for_class) {
+  // A part the last view of its class cut comes first, seen whole from a view point slid along
+  // its side: a cheaper try than the next view point, which may cut it as well.
+  while (for_class) {
+    const auto cut = std::find_if(cut_.begin(), cut_.end(),
+                                  [&](const CutPart& c) { return c.part_class == *for_class; });
+    if (cut == cut_.end()) break;
+    const Eigen::Isometry3d X_WO = cut->X_WO;
+    cut_.erase(cut);
+    const std::optional<skills::NamedPose> view = centredView(*for_class, X_WO);
+    if (!view) continue;
+    centred_on_.push_back(X_WO.translation().head<2>());
+    centred_view_ = view->pose;
+    return {*view};
+  }
   std::vector<skills::NamedPose> open;
   for (const auto& [id, view] : scenario_.view_points) {
     if (for_class && exhausted_.count({id, *for_class})) continue;
@@ -175,6 +195,69 @@ std::string PartSearch::nearestViewPoint(const sim::Pose2& here) const {
 
 void PartSearch::exhaust(const std::string& view_point, sim::PartClass part_class) {
   exhausted_.insert({view_point, part_class});
+}
+
+std::string PartSearch::searchedInVain(const sim::Pose2& here, sim::PartClass part_class) {
+  const std::string view_point = nearestViewPoint(here);
+  constexpr double kAtView_m = 0.15;  // the navigation's tolerance, and then some
+  if (centred_view_ &&
+      std::hypot(centred_view_->x - here.x, centred_view_->y - here.y) <= kAtView_m) {
+    centred_view_.reset();
+    return view_point;
+  }
+  exhaust(view_point, part_class);
+  return view_point;
+}
+
+void PartSearch::cutByEdge(sim::PartClass part_class, const std::vector<Eigen::Isometry3d>& X_WO) {
+  for (const Eigen::Isometry3d& pose : X_WO) {
+    const Eigen::Vector2d at = pose.translation().head<2>();
+    const auto near = [&](const Eigen::Vector2d& p) { return (p - at).norm() <= kSamePart_m; };
+    if (std::any_of(centred_on_.begin(), centred_on_.end(), near)) continue;
+    if (std::any_of(cut_.begin(), cut_.end(), [&](const CutPart& c) {
+          return c.part_class == part_class && near(c.X_WO.translation().head<2>());
+        })) {
+      continue;
+    }
+    cut_.push_back({part_class, pose});
+  }
+}
+
+std::optional<skills::NamedPose> PartSearch::centredView(sim::PartClass part_class,
+                                                         const Eigen::Isometry3d& X_WO) const {
+  // Sliding the base along its heading moves the camera, and where it looks, by as much; it
+  // stays on the line the view point was chosen on (beside the table, clear of it).
+  constexpr double kMaxSlide_m = 0.6, kMarginPx = 20.0;
+  const perception::ObjectModel& model = tracker_.model(part_class);
+  const Eigen::Vector3d lo = model.bbox_min_O, hi = model.bbox_max_O;
+  const Eigen::Vector3d centre_W = X_WO * (0.5 * (lo + hi));
+  std::optional<skills::NamedPose> best;
+  double best_slide = kMaxSlide_m;
+  for (const auto& [id, view] : scenario_.view_points) {
+    const Eigen::Isometry3d X_WC = viewPointCamera(view.pose);
+    const Eigen::Vector3d eye = X_WC.translation(), axis = X_WC.linear().col(2);
+    if (axis.z() > -1e-3) continue;  // not looking down at the tray
+    const Eigen::Vector3d aim = eye + (centre_W.z() - eye.z()) / axis.z() * axis;
+    const Eigen::Vector2d heading(std::cos(view.pose.yaw), std::sin(view.pose.yaw));
+    const double slide = (centre_W - aim).head<2>().dot(heading);
+    if (std::abs(slide) >= best_slide) continue;
+    const sim::Pose2 pose{view.pose.x + slide * heading.x(), view.pose.y + slide * heading.y(),
+                          view.pose.yaw};
+    const Eigen::Isometry3d X_CO = viewPointCamera(pose).inverse() * X_WO;
+    bool whole = true;
+    for (int corner = 0; corner < 8 && whole; ++corner) {
+      const Eigen::Vector3d p_O((corner & 1) ? hi.x() : lo.x(), (corner & 2) ? hi.y() : lo.y(),
+                                (corner & 4) ? hi.z() : lo.z());
+      const Eigen::Vector3d p_C = X_CO * p_O;
+      const sim::ImagePoint q = perception::project(intrinsics_, p_C);
+      whole = p_C.z() > 0.05 && q.u >= kMarginPx && q.v >= kMarginPx &&
+              q.u <= intrinsics_.width - kMarginPx && q.v <= intrinsics_.height - kMarginPx;
+    }
+    if (!whole) continue;
+    best_slide = std::abs(slide);
+    best = skills::NamedPose{id + "_slid", pose};
+  }
+  return best;
 }
 
 }  // namespace evb::mission

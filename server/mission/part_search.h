@@ -57,6 +57,14 @@ class PartSearch {
   std::string nearestViewPoint(const sim::Pose2& here) const;
   /// No part of the class is to be found from this view point (until all are exhausted).
   void exhaust(const std::string& view_point, sim::PartClass part_class);
+  /// A search at `here` found no part of the class it could resolve: the view point it belongs
+  /// to is exhausted for the class, unless `here` is a view centred on a part the image's edge
+  /// cut (not a view point of its own). Returns the view point's name, for messages.
+  std::string searchedInVain(const sim::Pose2& here, sim::PartClass part_class);
+  /// Poses of the class's parts as the self-initialiser guessed them, which the image's edge
+  /// cut: the class's next search begins at a view point slid along its side so that one of them
+  /// lies whole in the image, where such a slide exists. Each position is offered once.
+  void cutByEdge(sim::PartClass part_class, const std::vector<Eigen::Isometry3d>& X_WO);
 
   const perception::TrayMap& trayMap() const { return tray_map_; }
 
@@ -64,6 +72,10 @@ class PartSearch {
   bool mayBeInView(sim::PartClass part_class, const Eigen::Isometry3d& X_WC,
                    const std::vector<perception::TrayBlob>& blobs) const;
   Eigen::Isometry3d viewPointCamera(const sim::Pose2& view_pose) const;
+  // The view point slid along its side the least so that the part at X_WO lies whole in the
+  // image, within a limited slide.
+  std::optional<skills::NamedPose> centredView(sim::PartClass part_class,
+                                               const Eigen::Isometry3d& X_WO) const;
 
   const sim::Scenario& scenario_;
   const planning::Kinematics& kinematics_;
@@ -73,6 +85,13 @@ class PartSearch {
   std::vector<const perception::ObjectModel*> all_models_;
   std::set<std::pair<std::string, sim::PartClass>> exhausted_;
   std::set<sim::PartClass> distrusted_;
+  struct CutPart {
+    sim::PartClass part_class;
+    Eigen::Isometry3d X_WO;
+  };
+  std::vector<CutPart> cut_;                 // waiting for a centred view
+  std::vector<Eigen::Vector2d> centred_on_;  // floor positions a centred view was offered for
+  std::optional<sim::Pose2> centred_view_;   // the last centred view offered
   struct SetAside {
     Eigen::Vector2d position;
     sim::PartClass part_class;

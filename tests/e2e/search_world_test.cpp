@@ -1,7 +1,12 @@
 // Searching in the real case-A world: the robot's own depth images decide where it looks for a
 // class and whether the operator is asked at all.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <string>
 
@@ -66,6 +71,68 @@ TEST(WorldSearch, ViewPointsGoFirstWhereTheDepthImagesShowedTheClass) {
   const std::set<std::string> for_plates = ids(robot.viewPoints(sim::PartClass::kCoverPlateA));
   EXPECT_FALSE(for_plates.empty());
   EXPECT_FALSE(for_plates.count("top_view_3"));
+}
+
+// The mini layout with its bracket alone in the tray at (x, y), written to a folder of its own
+// (removed with it).
+class LoneBracketLayout {
+ public:
+  LoneBracketLayout(double x, double y)
+      : dir_(std::filesystem::temp_directory_path() /
+             ("evb-lone-bracket-" + std::to_string(::getpid()))) {
+    std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+    nlohmann::json doc = nlohmann::json::parse(in);
+    nlohmann::json bracket;
+    for (const auto& part : doc["parts"]) {
+      if (part["class"] == "l_bracket") bracket = part;
+    }
+    bracket["pose"] = {{"x", x}, {"y", y}, {"yaw_deg", 0.0}};
+    doc["parts"] = nlohmann::json::array({bracket});
+    doc["collection_order"] = {{{"class", "l_bracket"}, {"n_attempts", 3}}};
+    std::filesystem::create_directories(dir_);
+    std::ofstream(path()) << doc.dump(1);
+  }
+  ~LoneBracketLayout() { std::filesystem::remove_all(dir_); }
+  std::string path() const { return (dir_ / "layout.json").string(); }
+
+ private:
+  std::filesystem::path dir_;
+};
+
+TEST(WorldSearch, APartTheImagesEdgeCutIsLookedAtNextFromTheViewPointSlidAlongItsSide) {
+  // A bracket that top_view_4's image shows, but with its init points within the image's margin:
+  // the search there fails, and the next view offered shows it whole.
+  bool cut_seen = false;
+  for (double x = 0.40; x <= 0.445 && !cut_seen; x += 0.005) {
+    const LoneBracketLayout layout(x, 0.3);
+    testing::WorldRobot setup(layout.path(), 1, /*arm_at_look_at_table=*/true);
+    mission::KmrRobot& robot = *setup.robot;
+    setup.trial->teleportBase(viewPose(*setup.world, "top_view_4"));
+    setup.step(0.5);
+    robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
+    const Progress first = robot.detectionProgress();
+    if (first.reason.find("cut by its edge") == std::string::npos) continue;
+    cut_seen = true;
+    SCOPED_TRACE("bracket at x = " + std::to_string(x));
+    EXPECT_EQ(first.state, Progress::State::kFailed);
+
+    const std::vector<NamedPose> next = robot.viewPoints(sim::PartClass::kLBracket);
+    ASSERT_EQ(next.size(), 1U);
+    EXPECT_NE(next.front().id.find("_slid"), std::string::npos) << next.front().id;
+    EXPECT_NEAR(next.front().pose.y, 1.015, 1e-9) << "slid along the side, not off it";
+    setup.trial->teleportBase(next.front().pose);
+    setup.step(0.5);
+    robot.startDetection(sim::PartClass::kLBracket, std::nullopt);
+    ASSERT_EQ(robot.detectionProgress().state, Progress::State::kSucceeded)
+        << robot.detectionProgress().reason;
+    const Eigen::Vector3d found = robot.detection().X_WO.translation();
+    EXPECT_LT(std::hypot(found.x() - x, found.y() - 0.3), 0.005);
+    // Offered once: the next search of the class goes back to the view points.
+    for (const NamedPose& view : robot.viewPoints(sim::PartClass::kLBracket)) {
+      EXPECT_EQ(view.id.find("_slid"), std::string::npos) << view.id;
+    }
+  }
+  EXPECT_TRUE(cut_seen) << "no bracket position left it at top_view_4's image edge";
 }
 
 }  // namespace
