@@ -212,9 +212,28 @@ void Costmap::updateFromScans(const sim::Pose2& X_WB, std::span<const sim::Laser
       if (valid && r <= config_.obstacle_range_m) hits.push_back(p_WL + r * dir);
     }
   }
+  // Nothing stands where the base itself stands: a mark under its body (an obstacle that has
+  // gone since, which the lasers at its corners cannot see past the body to clear) is stale, and
+  // would leave every plan from here starting in collision.
+  const double half_length = 0.5 * config_.footprint.length_m;
+  const double half_width = 0.5 * config_.footprint.width_m;
+  const auto underBase = [&](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d d(p.x() - X_WB.x, p.y() - X_WB.y);
+    return std::abs(cb * d.x() + sb * d.y()) <= half_length &&
+           std::abs(-sb * d.x() + cb * d.y()) <= half_width;
+  };
+  const double reach = std::hypot(half_length, half_width);
+  const Cell lo = worldToCell(X_WB.x - reach, X_WB.y - reach);
+  const Cell hi = worldToCell(X_WB.x + reach, X_WB.y + reach);
+  for (int iy = std::max(lo.iy, 0); iy <= std::min(hi.iy, height() - 1); ++iy) {
+    for (int ix = std::max(lo.ix, 0); ix <= std::min(hi.ix, width() - 1); ++ix) {
+      if (underBase(cellCenter(ix, iy))) obstacle_[index(ix, iy)] = 0;
+    }
+  }
   for (const auto& h : hits) {
     Cell c = worldToCell(h.x(), h.y());
-    if (inBounds(c.ix, c.iy) && static_map_->distance(c.ix, c.iy) >= config_.static_ignore_m) {
+    if (inBounds(c.ix, c.iy) && static_map_->distance(c.ix, c.iy) >= config_.static_ignore_m &&
+        !underBase(cellCenter(c.ix, c.iy))) {
       obstacle_[index(c.ix, c.iy)] = 1;
     }
   }

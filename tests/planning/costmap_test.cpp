@@ -94,5 +94,30 @@ TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
   EXPECT_LT(cm.costAt(-2.24, -2.9), Costmap::kInscribed);
 }
 
+TEST(CostmapTest, AMarkUnderTheBaseIsClearedByItsNextScans) {
+  // An obstacle that stood where the base now stands (it went while the base drove in) left
+  // marks the lasers at the base's corners cannot see past the body to clear; kept, they put
+  // every plan from here in collision.
+  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  Costmap cm(map);
+  const sim::Pose2 robot{-3.0, -2.6, 0.4};
+  const double c = std::cos(robot.yaw), s = std::sin(robot.yaw);
+  const auto at = [&](double bx, double by) {
+    return Eigen::Vector2d(robot.x + c * bx - s * by, robot.y + s * bx + c * by);
+  };
+  const Eigen::Vector2d under = at(0.3, 0.1), beside = at(0.0, 0.6);
+  cm.markObstacle(under.x(), under.y());
+  cm.markObstacle(beside.x(), beside.y());
+  cm.refresh();
+  ASSERT_TRUE(cm.footprintCollides(robot));
+
+  cm.updateFromScans(robot, {});  // no beam clears anything
+  const Cell u = cm.worldToCell(under.x(), under.y());
+  const Cell b = cm.worldToCell(beside.x(), beside.y());
+  EXPECT_FALSE(cm.obstacleMarked(u.ix, u.iy));
+  EXPECT_TRUE(cm.obstacleMarked(b.ix, b.iy)) << "only what lies under the body is cleared";
+  EXPECT_FALSE(cm.footprintCollides(robot, 0.0));
+}
+
 }  // namespace
 }  // namespace evb::planning
