@@ -2,10 +2,8 @@
 // robot drives the routes the mission drives, between the view points, the candidate poses by the
 // table and the place poses by the bins, and must reach every goal.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -46,22 +44,6 @@ nlohmann::json miniWithoutPoses() {
   for (auto& bin : doc["bins"]) bin.erase("place_pose");
   return doc;
 }
-
-// A layout written to a folder of its own outside assets/, removed with it.
-class LayoutFile {
- public:
-  LayoutFile(const nlohmann::json& doc, const std::string& name)
-      : dir_(std::filesystem::temp_directory_path() /
-             ("evb-" + name + "-" + std::to_string(::getpid()))) {
-    std::filesystem::create_directories(dir_);
-    std::ofstream(path()) << doc.dump(1);
-  }
-  ~LayoutFile() { std::filesystem::remove_all(dir_); }
-  std::string path() const { return (dir_ / "layout.json").string(); }
-
- private:
-  std::filesystem::path dir_;
-};
 
 class WorldNavigation : public ::testing::Test {
  protected:
@@ -167,7 +149,7 @@ TEST(ComputedPlacePose, ABinBesideTheTableIsServedFromASideTheBaseDrivesTo) {
   for (std::size_t i = 0; i < order.size(); ++i) {
     if (order[i]["class"] == "battery_module") order.erase(i--);
   }
-  const LayoutFile file(doc, "slot-bin");
+  const testing::LayoutFile file(doc, "slot-bin");
 
   testing::WorldRobot setup(file.path(), 1);
   const auto place = setup.robot->namedBasePose("place_cover_plate_a");
@@ -197,7 +179,7 @@ TEST(Localisation, StaysTrueBesideATableEdgeBetweenMapCells) {
   doc["tray"]["table_size_m"] = {2.63, 1.22};
   doc["static_bodies"][0]["boxes"][0]["center_m"] = {-2.065, 0.0, 1.0};
   doc["static_bodies"][1]["boxes"][0]["center_m"] = {2.065, 0.0, 1.0};
-  const LayoutFile file(doc, "cm-table");
+  const testing::LayoutFile file(doc, "cm-table");
 
   testing::WorldRobot setup(file.path(), 1);
   std::vector<NamedPose> views = setup.robot->viewPoints(std::nullopt);

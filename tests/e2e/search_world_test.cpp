@@ -1,10 +1,8 @@
 // Searching in the real case-A world: the robot's own depth images decide where it looks for a
 // class and whether the operator is asked at all.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
-#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -73,38 +71,26 @@ TEST(WorldSearch, ViewPointsGoFirstWhereTheDepthImagesShowedTheClass) {
   EXPECT_FALSE(for_plates.count("top_view_3"));
 }
 
-// The mini layout with its bracket alone in the tray at (x, y), written to a folder of its own
-// (removed with it).
-class LoneBracketLayout {
- public:
-  LoneBracketLayout(double x, double y)
-      : dir_(std::filesystem::temp_directory_path() /
-             ("evb-lone-bracket-" + std::to_string(::getpid()))) {
-    std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
-    nlohmann::json doc = nlohmann::json::parse(in);
-    nlohmann::json bracket;
-    for (const auto& part : doc["parts"]) {
-      if (part["class"] == "l_bracket") bracket = part;
-    }
-    bracket["pose"] = {{"x", x}, {"y", y}, {"yaw_deg", 0.0}};
-    doc["parts"] = nlohmann::json::array({bracket});
-    doc["collection_order"] = {{{"class", "l_bracket"}, {"n_attempts", 3}}};
-    std::filesystem::create_directories(dir_);
-    std::ofstream(path()) << doc.dump(1);
+// The mini layout with its bracket alone in the tray at (x, y).
+nlohmann::json miniWithLoneBracket(double x, double y) {
+  std::ifstream in(std::string(EVB_SOURCE_ROOT) + "/assets/scenarios/mini.json");
+  nlohmann::json doc = nlohmann::json::parse(in);
+  nlohmann::json bracket;
+  for (const auto& part : doc["parts"]) {
+    if (part["class"] == "l_bracket") bracket = part;
   }
-  ~LoneBracketLayout() { std::filesystem::remove_all(dir_); }
-  std::string path() const { return (dir_ / "layout.json").string(); }
-
- private:
-  std::filesystem::path dir_;
-};
+  bracket["pose"] = {{"x", x}, {"y", y}, {"yaw_deg", 0.0}};
+  doc["parts"] = nlohmann::json::array({bracket});
+  doc["collection_order"] = {{{"class", "l_bracket"}, {"n_attempts", 3}}};
+  return doc;
+}
 
 TEST(WorldSearch, APartTheImagesEdgeCutIsLookedAtNextFromTheViewPointSlidAlongItsSide) {
   // A bracket that top_view_4's image shows, but with its init points within the image's margin:
   // the search there fails, and the next view offered shows it whole.
   bool cut_seen = false;
   for (double x = 0.40; x <= 0.445 && !cut_seen; x += 0.005) {
-    const LoneBracketLayout layout(x, 0.3);
+    const testing::LayoutFile layout(miniWithLoneBracket(x, 0.3), "lone-bracket");
     testing::WorldRobot setup(layout.path(), 1, /*arm_at_look_at_table=*/true);
     mission::KmrRobot& robot = *setup.robot;
     setup.trial->teleportBase(viewPose(*setup.world, "top_view_4"));

@@ -2,7 +2,12 @@
 // them, the simulated person), wired as a run wires it, without the tree.
 #pragma once
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "server/mission/simulated_trial.h"
@@ -33,6 +38,24 @@ struct WorldRobot {
   std::unique_ptr<mission::SimulatedTrial> trial;
   sim::World* world;
   mission::KmrRobot* robot;
+};
+
+// A layout written to a folder of its own outside assets/, removed with it.
+class LayoutFile {
+ public:
+  LayoutFile(const nlohmann::json& doc, const std::string& name)
+      : dir_(std::filesystem::temp_directory_path() /
+             ("evb-" + name + "-" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(dir_);
+    std::ofstream(path()) << doc.dump(1);
+  }
+  ~LayoutFile() { std::filesystem::remove_all(dir_); }
+  LayoutFile(const LayoutFile&) = delete;
+  LayoutFile& operator=(const LayoutFile&) = delete;
+  std::string path() const { return (dir_ / "layout.json").string(); }
+
+ private:
+  std::filesystem::path dir_;
 };
 
 }  // namespace evb::skills::testing
