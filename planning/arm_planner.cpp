@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <random>
+#include <tuple>
 
 namespace evb::planning {
 namespace ob = ompl::base;
@@ -195,6 +196,20 @@ class TiltConstraint : public ob::Constraint {
   Eigen::Vector3d u_, v_;
 };
 
+// Projects q onto the constraint without leaving the joint limits. OMPL's projection takes the
+// least-norm Newton step, which moves a joint that stands at its limit (a carrying pose often
+// does) past it; clamping and projecting again moves the other joints instead.
+bool projectWithinLimits(const TiltConstraint& constraint, const Kinematics& kin,
+                         Eigen::VectorXd& x) {
+  constexpr int kRounds = 8;
+  for (int round = 0; round < kRounds; ++round) {
+    if (!constraint.project(x)) return false;
+    if (kin.withinLimits(ArmConfig(x))) return true;
+    x = kin.clampToLimits(ArmConfig(x));
+  }
+  return false;
+}
+
 ArmPlanResult failure(ArmFailure reason, std::string message, Clock::time_point t0) {
   ArmPlanResult r;
   r.failure = reason;
@@ -359,18 +374,29 @@ ArmPlanResult ArmPlanner::plan(const ArmPlanRequest& request) const {
   ArmConfig start_m = start, goal_m = goal;
   if (projected) {
     Eigen::VectorXd x = start;
-    if (!constraint->project(x))
-      return failure(ArmFailure::kConstraintNotSatisfiable, "start does not project", t0);
+    if (!projectWithinLimits(*constraint, kin, x))
+      return failure(ArmFailure::kConstraintNotSatisfiable,
+                     "start does not project within the joint limits", t0);
     start_m = x;
     x = goal;
-    if (!constraint->project(x))
-      return failure(ArmFailure::kConstraintNotSatisfiable, "goal does not project", t0);
-    goal_m = x;
-    if (!isSegmentValid(start, start_m, request.check, step_m) ||
-        !isSegmentValid(goal_m, goal, request.check, step_m) || !kin.withinLimits(start_m) ||
-        !kin.withinLimits(goal_m))
+    if (!projectWithinLimits(*constraint, kin, x))
       return failure(ArmFailure::kConstraintNotSatisfiable,
-                     "start or goal projected onto the constraint is invalid", t0);
+                     "goal does not project within the joint limits", t0);
+    goal_m = x;
+    for (const auto& [name, q, q_m] : {std::tuple{"start", &start, &start_m},
+                                        std::tuple{"goal", &goal, &goal_m}}) {
+      std::string why;
+      if (!kin.withinLimits(*q_m))
+        why = "outside the joint limits";
+      else if (!model_.isValid(*q_m, request.check))
+        why = contactText(model_, *q_m, request.check);
+      else if (!isSegmentValid(*q, *q_m, request.check, step_m))
+        why = "the move onto it collides";
+      if (!why.empty())
+        return failure(ArmFailure::kConstraintNotSatisfiable,
+                       std::string(name) + " projected onto the constraint is invalid: " + why,
+                       t0);
+    }
   }
 
   ob::ScopedState<> s_start(planning_space), s_goal(planning_space);

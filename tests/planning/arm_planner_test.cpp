@@ -187,6 +187,33 @@ TEST_F(ArmPlanning, ConstraintThatTheStartViolatesIsReported) {
   EXPECT_NE(r.message.find("tilt"), std::string::npos);
 }
 
+TEST_F(ArmPlanning, AStartAtAJointLimitStaysWithinItWhenProjectedOntoTheConstraint) {
+  // A carrying posture with joint 4 at its upper limit (from a case B run): the projection's
+  // least-norm step alone moves joint 4 1.4e-5 rad past the limit, and every plan to the bin
+  // failed there.
+  ArmConfig start, goal;
+  start << -1.3514974171131713, 1.6863471816380113, -2.053268730746445, 2.094394,
+      1.2117842901281208, 1.222456852783006, 2.881889271398247;
+  goal << -0.9518213758672546, 1.6682322810147279, -2.2468166651203934, 1.9330686501890872,
+      1.1889506794912317, 0.9911754070783723, 1.5932739800887663;
+  ASSERT_NEAR(start[3], testKinematics().limits().upper_rad[3], 2e-6);
+  sim::SceneGeometry open_scene = scene_.scene;
+  open_scene.bodies.clear();  // the posture is from another scene: only the robot itself counts
+  model_.setScene(open_scene);
+  ArmPlanner planner(model_);
+  ASSERT_TRUE(model_.isValid(start, {}));
+  ArmPlanRequest request;
+  request.start = start;
+  request.goal = goal;
+  OrientationConstraint constraint;
+  request.orientation = constraint;
+  request.time_limit_s = 60.0;
+  const ArmPlanResult r = planner.plan(request);
+  ASSERT_TRUE(r.ok()) << r.message;
+  expectCollisionFree(planner, r.path);
+  EXPECT_LE(r.max_tilt_rad, constraint.tolerance_rad);
+}
+
 TEST_F(ArmPlanning, JointFiveWorkaroundReportsItsMeasuredTilt) {
   ArmPlanner planner(model_);
   ArmPlanRequest request;
