@@ -288,14 +288,15 @@ struct Tracker::Impl {
   std::array<std::vector<SurfaceSample>, 4> samples;
   std::array<std::vector<EdgeBandSample>, 4> edge_bands;
   std::array<int, 4> band_count{0, 0, 0, 0};
-  std::array<std::unique_ptr<vpMbGenericTracker>, 4> trackers;
   vpImage<unsigned char> grey;
   std::vector<vpColVector> cloud;
   std::array<int, 4> roi{0, 0, 0, 0};  // u0 v0 u1 v1 of the cloud's non-zero region
 
-  vpMbGenericTracker& trackerFor(sim::PartClass part_class) {
-    auto& slot = trackers[static_cast<std::size_t>(part_class)];
-    if (slot) return *slot;
+  // A new ViSP tracker for every request: one that was used before keeps part of that track's
+  // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
+  // a track that failed midway), so a verdict would depend on what was tracked before, and an
+  // overlay drawn for the page would change the run. Loading the model costs about 1 ms.
+  std::unique_ptr<vpMbGenericTracker> makeTracker(sim::PartClass part_class) const {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (config.use_depth) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
     auto t = std::make_unique<vpMbGenericTracker>(1, type);
@@ -315,6 +316,7 @@ struct Tracker::Impl {
     t->setClipping(vpPolygon3D::NEAR_CLIPPING | vpPolygon3D::FAR_CLIPPING);
     t->setProjectionErrorComputation(true);
     t->setMaxIter(static_cast<unsigned int>(config.vvs_max_iterations));
+    t->setGoodMovingEdgesRatioThreshold(config.visp_min_good_edge_ratio);
     if (config.use_depth) {
       const auto step = static_cast<unsigned int>(std::max(1, config.depth_sampling_step));
       t->setDepthDenseSamplingStep(step, step);
@@ -329,8 +331,7 @@ struct Tracker::Impl {
       throw PerceptionError(model.cao_path + ": ViSP cannot load the model: " + e.getMessage());
     }
     std::cout.rdbuf(saved);
-    slot = std::move(t);
-    return *slot;
+    return t;
   }
 
   // Largest distance between a click and its init point projected at X_CO (inf if behind).
@@ -455,7 +456,7 @@ Tracker::Tracker(const std::string& models_dir, TrackerConfig config)
       const auto band = sampleEdgeBands(impl_->models[i], face, impl_->band_count[i]);
       impl_->edge_bands[i].insert(impl_->edge_bands[i].end(), band.begin(), band.end());
     }
-    impl_->trackerFor(cls);  // load the ViSP model now, not in the first (timed) request
+    impl_->makeTracker(cls);  // a model ViSP cannot load fails here, not in the first request
   }
 }
 
@@ -536,7 +537,8 @@ TrackResult Tracker::track(const sim::RgbdFrame& frame, sim::PartClass part_clas
   const auto& model = this->model(part_class);
   const bool have_depth = frame.depth_m.size() == static_cast<std::size_t>(K.width) * K.height;
   try {
-    auto& t = impl_->trackerFor(part_class);
+    const auto tracker = impl_->makeTracker(part_class);
+    auto& t = *tracker;
     const vpCameraParameters cam(K.fx, K.fy, K.cx, K.cy);
     t.setCameraParameters(cam);
     auto& I = impl_->grey;
@@ -705,7 +707,8 @@ std::vector<std::uint8_t> Tracker::overlayRgb(const sim::RgbdFrame& frame,
   }
   std::vector<std::uint8_t> out(frame.rgb);
   cv::Mat image(K.height, K.width, CV_8UC3, out.data());
-  auto& t = impl_->trackerFor(part_class);
+  const auto tracker = impl_->makeTracker(part_class);
+  auto& t = *tracker;
   const vpCameraParameters cam(K.fx, K.fy, K.cx, K.cy);
   t.setCameraParameters(cam);
   // getModelForDisplay() draws only what an initialised tracker sees: initialise at X_CO.

@@ -47,6 +47,11 @@ struct TrackerConfig {
   int me_range_px = 8;  // moving-edge search range; 20 px traps on thin parts' edges
   double me_sample_step_px = 4.0;
   double me_threshold = 1500.0;  // ViSP 3.5 likelihood threshold (unnormalised)
+  // ViSP gives a track up when fewer than this share of its moving-edge sites are valid (its
+  // default 0.4). The gate judges the result with its own share, so this only guards against
+  // tracking nothing: at 0.4 ViSP gave up on some views of the bracket from a person's clicks
+  // that, let run, it fits to 0.2-0.4 mm.
+  double visp_min_good_edge_ratio = 0.2;
   int track_iterations = 4;      // track() calls on the same frame to converge
   int vvs_max_iterations = 30;   // ViSP's virtual visual servoing iterations inside one track()
   int depth_sampling_step = 8;   // dense depth: at most every n-th pixel in u and v (adaptive)

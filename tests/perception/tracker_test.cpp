@@ -104,6 +104,57 @@ TEST_F(TrackerTest, ClicksOnAPartOfAnotherClassBesideItAreRejected) {
   }
 }
 
+TEST_F(TrackerTest, AVerdictDependsOnlyOnItsFrameAndClicks) {
+  // Whatever the tracker did before (tracks that failed midway over bare tray, an accepted track
+  // of another view, an overlay), the same frame and clicks give the same pose to the bit as a
+  // new tracker's.
+  Tracker used(defaultModelsDir(EVB_SOURCE_ROOT));
+  std::mt19937_64 rng(5);
+  SimulatedOperator op(7);
+  int failed_midway = 0;
+  for (int round = 0; round < 2; ++round) {
+    for (const PartClass cls : sim::kAllPartClasses) {
+      const auto& model = used.model(cls);
+      const auto view = scene_->randomView(model, rng);
+      const auto good = op.click(model, view.X_CO_true, view.frame.intrinsics);
+      Tracker fresh(defaultModelsDir(EVB_SOURCE_ROOT));
+      const TrackResult expected = fresh.track(view.frame, cls, good.points);
+      for (const double shift_m : {0.06, 0.1}) {
+        Eigen::Isometry3d X_WO_bare = view.X_WC * view.X_CO_true;
+        X_WO_bare.translation().x() += shift_m;
+        const auto bare = op.click(model, view.X_WC.inverse() * X_WO_bare, view.frame.intrinsics);
+        const TrackResult miss = used.track(view.frame, cls, bare.points);
+        failed_midway += miss.reason.find("tracking failed") != std::string::npos ? 1 : 0;
+      }
+      used.overlayRgb(view.frame, cls, view.X_CO_true, good.points);
+      const TrackResult again = used.track(view.frame, cls, good.points);
+      SCOPED_TRACE(std::string(sim::toString(cls)) + " round " + std::to_string(round));
+      EXPECT_EQ(again.verdict, expected.verdict) << again.reason << " / " << expected.reason;
+      EXPECT_TRUE(again.X_CO.isApprox(expected.X_CO, 0.0))
+          << (again.X_CO.translation() - expected.X_CO.translation()).norm() << " m apart";
+    }
+  }
+  EXPECT_GT(failed_midway, 0) << "no miss made ViSP give up midway: the test shows less";
+}
+
+TEST_F(TrackerTest, ABracketWithItsLegFacingTheCameraIsTrackedFromEveryClickOfAPerson) {
+  // Seen from the leg's side, the leg's top edges lie a few pixels apart and their moving edges
+  // find each other's gradients: ViSP's own first-pass cut (40 % of the sites valid) gave up on
+  // such views from clicks a person makes, before the gate could judge them.
+  Tracker tracker(defaultModelsDir(EVB_SOURCE_ROOT));
+  const auto& model = tracker.model(PartClass::kLBracket);
+  const test::PlacedPart part{PartClass::kLBracket, test::flatPose(0.05, 0.30, 0.55, 0.0)};
+  const auto view = scene_->render({part}, test::lookAt({0.05, -0.05, 1.3}, {0.05, 0.15, 0.55}));
+  for (std::uint64_t person = 1; person <= 12; ++person) {
+    SimulatedOperator op(person);
+    const auto clicks = op.click(model, view.X_CO_true, view.frame.intrinsics);
+    const TrackResult r = tracker.track(view.frame, PartClass::kLBracket, clicks.points);
+    SCOPED_TRACE("person " + std::to_string(person) + ": " + r.reason);
+    EXPECT_TRUE(r.accepted());
+    EXPECT_LT(poseError(model, r.X_CO, view.X_CO_true)[0], 0.002);
+  }
+}
+
 TEST_F(TrackerTest, MalformedClicksGiveAClearErrorNotACrash) {
   std::mt19937_64 rng(4);
   const auto& model = tracker_->model(PartClass::kBatteryModule);
