@@ -295,7 +295,8 @@ struct Tracker::Impl {
   // A new ViSP tracker for every request: one that was used before keeps part of that track's
   // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
   // a track that failed midway), so a verdict would depend on what was tracked before, and an
-  // overlay drawn for the page would change the run. Loading the model costs about 1 ms.
+  // overlay drawn for the page would change the run. Building one costs about 2.4 ms, most of
+  // it ViSP computing its 180 moving-edge masks.
   std::unique_ptr<vpMbGenericTracker> makeTracker(sim::PartClass part_class) const {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (config.use_depth) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
