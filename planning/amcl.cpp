@@ -48,6 +48,9 @@ Amcl::Amcl(std::shared_ptr<const OccupancyMap> map, AmclConfig config)
   field_width_ = w * up;
   field_height_ = h * up;
   field_resolution_ = res / up;
+  inv_field_resolution_ = 1.0 / field_resolution_;
+  field_origin_x_ = map_->originX();
+  field_origin_y_ = map_->originY();
   const double s2 = 2.0 * config_.sigma_hit_m * config_.sigma_hit_m;
   log_likelihood_.resize(static_cast<std::size_t>(field_width_) * field_height_);
   for (int fy = 0; fy < field_height_; ++fy) {
@@ -77,12 +80,16 @@ void Amcl::initialize(const sim::Pose2& mean, double sigma_xy_m, double sigma_ya
   computeEstimate();
 }
 
-double Amcl::logLikelihoodAt(double x, double y) const {
-  const double inv = 1.0 / field_resolution_;
-  const int ix = static_cast<int>(std::floor((x - map_->originX()) * inv));
-  const int iy = static_cast<int>(std::floor((y - map_->originY()) * inv));
-  if (ix < 0 || iy < 0 || ix >= field_width_ || iy >= field_height_) return log_out_of_map_;
-  return log_likelihood_[static_cast<std::size_t>(iy) * field_width_ + ix];
+
+// Called for every beam of every particle (most of AMCL's time): truncation stands in for floor,
+// which it equals for the non-negative coordinates inside the field; a negative one (or NaN) is
+// outside the field either way.
+inline double Amcl::logLikelihoodAt(double x, double y) const {
+  const double fx = (x - field_origin_x_) * inv_field_resolution_;
+  const double fy = (y - field_origin_y_) * inv_field_resolution_;
+  if (!(fx >= 0.0 && fy >= 0.0 && fx < field_width_ && fy < field_height_)) return log_out_of_map_;
+  return log_likelihood_[static_cast<std::size_t>(static_cast<int>(fy)) * field_width_ +
+                         static_cast<int>(fx)];
 }
 
 void Amcl::motionUpdate(const sim::Pose2& d) {

@@ -88,6 +88,8 @@ class Amcl {
   std::vector<float> log_likelihood_;  // per field cell (map cells / likelihood_upsample)
   int field_width_ = 0, field_height_ = 0;
   double field_resolution_ = 0.05;
+  double inv_field_resolution_ = 20.0;
+  double field_origin_x_ = 0.0, field_origin_y_ = 0.0;  // the map's origin, read once
   float log_out_of_map_ = 0.0f;
   float log_best_ = 0.0f;
   std::vector<Particle> particles_;

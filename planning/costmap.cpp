@@ -237,7 +237,9 @@ void Costmap::updateFromScans(const sim::Pose2& X_WB, std::span<const sim::Laser
       obstacle_[index(c.ix, c.iy)] = 1;
     }
   }
-  refresh();
+  // Most scans clear and mark exactly what the last ones did (the static map's walls are not
+  // marked): the distances and costs are then those of the last refresh.
+  if (obstacle_ != refreshed_obstacle_) refresh();
 }
 
 void Costmap::refresh() {
@@ -250,6 +252,7 @@ void Costmap::refresh() {
     }
   }
   distance_m_ = distanceTransformCells(lethal, width(), height());
+  refreshed_obstacle_ = obstacle_;
   const float res = static_cast<float>(resolution());
   const double r_in = config_.footprint.inscribedRadius();
   for (std::size_t i = 0; i < n; ++i) {

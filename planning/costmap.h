@@ -42,7 +42,8 @@ class Costmap {
   explicit Costmap(std::shared_ptr<const OccupancyMap> static_map, CostmapConfig config = {});
 
   /// Marks laser hits and clears free space along every beam, for the base at X_WB (the pose
-  /// estimate), then re-inflates. Scans carry their mounting pose X_BL.
+  /// estimate), then re-inflates if the obstacle layer changed. Scans carry their mounting pose
+  /// X_BL.
   void updateFromScans(const sim::Pose2& X_WB, std::span<const sim::LaserScan> scans);
   /// Marks one obstacle point (W) in the obstacle layer (tests, external detections); call
   /// refresh() afterwards.
@@ -97,6 +98,7 @@ class Costmap {
   std::shared_ptr<const OccupancyMap> static_map_;
   CostmapConfig config_;
   std::vector<std::uint8_t> obstacle_;  // 1 = marked by a laser
+  std::vector<std::uint8_t> refreshed_obstacle_;  // obstacle_ as the last refresh() saw it
   std::vector<std::uint8_t> cost_;
   std::vector<float> distance_m_;
   std::vector<Eigen::Vector2d> footprint_samples_;  // body frame

@@ -94,6 +94,34 @@ TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
   EXPECT_LT(cm.costAt(-2.24, -2.9), Costmap::kInscribed);
 }
 
+TEST(CostmapTest, AScanThatChangesNoMarkLeavesTheCostsAsTheyWere) {
+  // Scans of an unchanged room mark and clear what the last ones did: the costs stand, with no
+  // new version; a mark set by hand since the last refresh is still taken in by the next scan.
+  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  Costmap cm(map);
+  testing::Scene2 scene = testing::workstationScene();
+  scene.circles.push_back({-2.0, -2.9, 0.25});
+  testing::LaserSim lasers;
+  std::mt19937_64 rng(1);
+  const sim::Pose2 robot{-3.6, -2.9, 0.0};
+  const auto scans = lasers.scan(scene, robot, 0.0, rng);
+  cm.updateFromScans(robot, scans);
+  const std::uint64_t version = cm.version();
+  const std::vector<std::uint8_t> costs = cm.costs();
+  cm.updateFromScans(robot, scans);
+  EXPECT_EQ(cm.version(), version);
+  EXPECT_EQ(cm.costs(), costs);
+
+  cm.markObstacle(-1.6, -2.9);  // in the obstacle's shadow, where no beam clears it
+  cm.updateFromScans(robot, scans);
+  EXPECT_GT(cm.version(), version);
+  EXPECT_EQ(cm.costAt(-1.6, -2.9), Costmap::kLethal);
+  Costmap rebuilt(map);  // the same layers, refreshed from scratch
+  rebuilt.markObstacle(-1.6, -2.9);
+  rebuilt.updateFromScans(robot, scans);
+  EXPECT_EQ(cm.costs(), rebuilt.costs());
+}
+
 TEST(CostmapTest, AMarkUnderTheBaseIsClearedByItsNextScans) {
   // An obstacle that stood where the base now stands (it went while the base drove in) left
   // marks the lasers at the base's corners cannot see past the body to clear; kept, they put
