@@ -80,7 +80,6 @@ void Amcl::initialize(const sim::Pose2& mean, double sigma_xy_m, double sigma_ya
   computeEstimate();
 }
 
-
 // Called for every beam of every particle (most of AMCL's time): truncation stands in for floor,
 // which it equals for the non-negative coordinates inside the field; a negative one (or NaN) is
 // outside the field either way.
