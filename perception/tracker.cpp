@@ -295,21 +295,29 @@ struct Tracker::Impl {
   // A new ViSP tracker for every request: one that was used before keeps part of that track's
   // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
   // a track that failed midway), so a verdict would depend on what was tracked before, and an
-  // overlay drawn for the page would change the run. Building one costs about 2.4 ms, most of
-  // it ViSP computing its 180 moving-edge masks.
+  // overlay drawn for the page would change the run. Building one costs about 0.9 ms.
+  // The moving-edge settings with their 180 convolution masks, computed once: building them took
+  // 1.5 ms of the 2.4 ms a new tracker cost.
+  const vpMe& movingEdge() const {
+    if (!moving_edge) {
+      moving_edge = std::make_unique<vpMe>();
+      moving_edge->setMaskSize(5);
+      moving_edge->setMaskNumber(180);
+      moving_edge->setRange(static_cast<unsigned int>(config.me_range_px));
+      moving_edge->setThreshold(config.me_threshold);
+      moving_edge->setMu1(0.5);
+      moving_edge->setMu2(0.5);
+      moving_edge->setSampleStep(config.me_sample_step_px);
+    }
+    return *moving_edge;
+  }
+  mutable std::unique_ptr<vpMe> moving_edge;
+
   std::unique_ptr<vpMbGenericTracker> makeTracker(sim::PartClass part_class) const {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (config.use_depth) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
     auto t = std::make_unique<vpMbGenericTracker>(1, type);
-    vpMe me;
-    me.setMaskSize(5);
-    me.setMaskNumber(180);
-    me.setRange(static_cast<unsigned int>(config.me_range_px));
-    me.setThreshold(config.me_threshold);
-    me.setMu1(0.5);
-    me.setMu2(0.5);
-    me.setSampleStep(config.me_sample_step_px);
-    t->setMovingEdge(me);
+    t->setMovingEdge(movingEdge());
     t->setAngleAppear(vpMath::rad(70.0));
     t->setAngleDisappear(vpMath::rad(80.0));
     t->setNearClippingDistance(0.05);
