@@ -292,10 +292,6 @@ struct Tracker::Impl {
   std::vector<vpColVector> cloud;
   std::array<int, 4> roi{0, 0, 0, 0};  // u0 v0 u1 v1 of the cloud's non-zero region
 
-  // A new ViSP tracker for every request: one that was used before keeps part of that track's
-  // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
-  // a track that failed midway), so a verdict would depend on what was tracked before, and an
-  // overlay drawn for the page would change the run. Building one costs about 0.9 ms.
   // The moving-edge settings with their 180 convolution masks, computed once: building them took
   // 1.5 ms of the 2.4 ms a new tracker cost.
   const vpMe& movingEdge() const {
@@ -313,6 +309,10 @@ struct Tracker::Impl {
   }
   mutable std::unique_ptr<vpMe> moving_edge;
 
+  // A new ViSP tracker for every request: one that was used before keeps part of that track's
+  // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
+  // a track that failed midway), so a verdict would depend on what was tracked before, and an
+  // overlay drawn for the page would change the run. Building one costs about 0.9 ms.
   std::unique_ptr<vpMbGenericTracker> makeTracker(sim::PartClass part_class) const {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (config.use_depth) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
