@@ -20,6 +20,7 @@
 #include <iostream>
 #include <list>
 #include <map>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -331,6 +332,10 @@ struct Tracker::Impl {
       t->setDepthDenseSamplingStep(step, step);
     }
     const auto& model = models[static_cast<std::size_t>(part_class)];
+    // std::cout is the process's: two runs loading at once would each restore the other's
+    // silenced buffer, leaving std::cout on a dead one. One load at a time.
+    static std::mutex cout_redirect;
+    const std::lock_guard<std::mutex> lock(cout_redirect);
     NullBuffer null_buffer;
     std::streambuf* saved = std::cout.rdbuf(&null_buffer);
     try {

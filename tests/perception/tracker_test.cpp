@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "perception/simulated_operator.h"
 #include "tests/perception/tray_scene.h"
@@ -187,6 +189,23 @@ TEST_F(TrackerTest, MalformedClicksGiveAClearErrorNotACrash) {
   // The same clicks are fine once repaired: the tracker is not left in a bad state.
   const TrackResult repaired = tracker_->track(view.frame, PartClass::kBatteryModule, good);
   EXPECT_TRUE(repaired.accepted()) << repaired.reason;
+}
+
+TEST_F(TrackerTest, TrackersOfTwoRunsAtOnceLeaveStdCoutAsItWas) {
+  // Every request builds a ViSP tracker, whose model loading is silenced by swapping std::cout's
+  // buffer: two runs doing it at once must not leave std::cout on one of their silenced buffers.
+  std::mt19937_64 rng(8);
+  const auto view = scene_->randomView(tracker_->model(PartClass::kCoverPlateB), rng);
+  std::streambuf* const original = std::cout.rdbuf();
+  const auto overlays = [&] {
+    Tracker own(defaultModelsDir(EVB_SOURCE_ROOT));
+    for (int i = 0; i < 40; ++i)
+      own.overlayRgb(view.frame, PartClass::kCoverPlateB, view.X_CO_true);
+  };
+  std::thread other(overlays);
+  overlays();
+  other.join();
+  EXPECT_EQ(std::cout.rdbuf(), original);
 }
 
 TEST_F(TrackerTest, OverlayDrawsTheModelEdgesAtThePose) {
