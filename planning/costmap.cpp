@@ -73,19 +73,12 @@ double Costmap::footprintClearance(const sim::Pose2& pose) const {
   return clearance;
 }
 
-bool Costmap::footprintCollides(const sim::Pose2& pose, double padding_m) const {
-  const double slack = 0.75 * resolution();  // the pose is within 0.71 cell of its cell's centre
-  const double centre = distanceAt(pose.x, pose.y);
-  if (centre >
-      config_.footprint.circumscribedRadius() + config_.footprint_padding_m * 1.5 + slack) {
-    return false;
-  }
-  if (centre < config_.footprint.inscribedRadius() - slack) return true;
-  // Exact test: is any lethal cell centre inside the rectangle? Scan the rows it covers.
+template <class Visit>
+bool Costmap::anyCellUnderFootprint(const sim::Pose2& pose, double padding_m, Visit&& visit) const {
+  // The rows the rectangle covers, each between the two edges it crosses.
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const double pad = padding_m;
-  const double hl = 0.5 * config_.footprint.length_m + pad,
-               hw = 0.5 * config_.footprint.width_m + pad;
+  const double hl = 0.5 * config_.footprint.length_m + padding_m,
+               hw = 0.5 * config_.footprint.width_m + padding_m;
   Eigen::Vector2d corners[4];
   const double sx[4] = {hl, -hl, -hl, hl}, sy[4] = {hw, hw, -hw, -hw};
   double ymin = 1e30, ymax = -1e30;
@@ -118,10 +111,23 @@ bool Costmap::footprintCollides(const sim::Pose2& pose, double padding_m) const 
     const int ix0 = static_cast<int>(std::ceil((xl - ox) / h - 0.5));
     const int ix1 = static_cast<int>(std::floor((xr - ox) / h - 0.5));
     for (int ix = ix0; ix <= ix1; ++ix) {
-      if (cost(ix, iy) == kLethal) return true;
+      if (visit(ix, iy)) return true;
     }
   }
   return false;
+}
+
+bool Costmap::footprintCollides(const sim::Pose2& pose, double padding_m) const {
+  const double slack = 0.75 * resolution();  // the pose is within 0.71 cell of its cell's centre
+  const double centre = distanceAt(pose.x, pose.y);
+  if (centre >
+      config_.footprint.circumscribedRadius() + config_.footprint_padding_m * 1.5 + slack) {
+    return false;
+  }
+  if (centre < config_.footprint.inscribedRadius() - slack) return true;
+  // Exact test: is any lethal cell centre inside the rectangle?
+  return anyCellUnderFootprint(pose, padding_m,
+                               [&](int ix, int iy) { return cost(ix, iy) == kLethal; });
 }
 
 void Costmap::markObstacle(double x, double y) {
@@ -212,31 +218,19 @@ void Costmap::updateFromScans(const sim::Pose2& X_WB, std::span<const sim::Laser
       if (valid && r <= config_.obstacle_range_m) hits.push_back(p_WL + r * dir);
     }
   }
-  // Nothing stands where the base itself stands: a mark under its body (an obstacle that has
-  // gone since, which the lasers at its corners cannot see past the body to clear) is stale, and
-  // would leave every plan from here starting in collision.
-  const double half_length = 0.5 * config_.footprint.length_m;
-  const double half_width = 0.5 * config_.footprint.width_m;
-  const auto underBase = [&](const Eigen::Vector2d& p) {
-    const Eigen::Vector2d d(p.x() - X_WB.x, p.y() - X_WB.y);
-    return std::abs(cb * d.x() + sb * d.y()) <= half_length &&
-           std::abs(-sb * d.x() + cb * d.y()) <= half_width;
-  };
-  const double reach = std::hypot(half_length, half_width);
-  const Cell lo = worldToCell(X_WB.x - reach, X_WB.y - reach);
-  const Cell hi = worldToCell(X_WB.x + reach, X_WB.y + reach);
-  for (int iy = std::max(lo.iy, 0); iy <= std::min(hi.iy, height() - 1); ++iy) {
-    for (int ix = std::max(lo.ix, 0); ix <= std::min(hi.ix, width() - 1); ++ix) {
-      if (underBase(cellCenter(ix, iy))) obstacle_[index(ix, iy)] = 0;
-    }
-  }
   for (const auto& h : hits) {
     Cell c = worldToCell(h.x(), h.y());
-    if (inBounds(c.ix, c.iy) && static_map_->distance(c.ix, c.iy) >= config_.static_ignore_m &&
-        !underBase(cellCenter(c.ix, c.iy))) {
+    if (inBounds(c.ix, c.iy) && static_map_->distance(c.ix, c.iy) >= config_.static_ignore_m) {
       obstacle_[index(c.ix, c.iy)] = 1;
     }
   }
+  // Nothing stands where the base itself stands: a mark under its body (an obstacle that has
+  // gone since, which the lasers at its corners cannot see past the body to clear) is stale, and
+  // would leave every plan from here starting in collision.
+  anyCellUnderFootprint(X_WB, 0.0, [&](int ix, int iy) {
+    if (inBounds(ix, iy)) obstacle_[index(ix, iy)] = 0;
+    return false;
+  });
   // Most scans clear and mark exactly what the last ones did (the static map's walls are not
   // marked): the distances and costs are then those of the last refresh.
   if (obstacle_ != refreshed_obstacle_) refresh();

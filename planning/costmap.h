@@ -93,11 +93,15 @@ class Costmap {
 
  private:
   void traceBeam(const Eigen::Vector2d& from, const Eigen::Vector2d& to, bool mark_end);
+  // Calls visit(ix, iy) for every cell (on the map or off it) whose centre lies inside the base's
+  // rectangle at pose, grown by padding_m; stops at the first call that returns true, and says so.
+  template <class Visit>
+  bool anyCellUnderFootprint(const sim::Pose2& pose, double padding_m, Visit&& visit) const;
   std::size_t index(int ix, int iy) const { return static_cast<std::size_t>(iy) * width() + ix; }
 
   std::shared_ptr<const OccupancyMap> static_map_;
   CostmapConfig config_;
-  std::vector<std::uint8_t> obstacle_;  // 1 = marked by a laser
+  std::vector<std::uint8_t> obstacle_;            // 1 = marked by a laser
   std::vector<std::uint8_t> refreshed_obstacle_;  // obstacle_ as the last refresh() saw it
   std::vector<std::uint8_t> cost_;
   std::vector<float> distance_m_;
