@@ -66,15 +66,27 @@ TEST(CostmapTest, FootprintTestMatchesBruteForceOnRandomPoses) {
   EXPECT_TRUE(cm.footprintCollides({poses.view_top.x, poses.view_top.y, M_PI / 2}));
 }
 
-TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
-  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
-  Costmap cm(map);
-  testing::Scene2 scene = testing::workstationScene();
-  scene.circles.push_back({-2.0, -2.9, 0.25});
+// The workstation with a round obstacle 1.6 m ahead of the robot (its near face at x = -2.25),
+// and the lasers that scan it.
+struct RoomWithAnObstacle {
+  std::shared_ptr<OccupancyMap> map = std::make_shared<OccupancyMap>(testing::workstationGrid());
+  testing::Scene2 scene = withObstacle(testing::workstationScene());
   testing::LaserSim lasers;
-  std::mt19937_64 rng(1);
-  const sim::Pose2 robot{-3.6, -2.9, 0.0};
-  auto scans = lasers.scan(scene, robot, 0.0, rng);
+  std::mt19937_64 rng{1};
+  sim::Pose2 robot{-3.6, -2.9, 0.0};
+
+  static testing::Scene2 withObstacle(testing::Scene2 scene) {
+    scene.circles.push_back({-2.0, -2.9, 0.25});
+    return scene;
+  }
+  std::vector<sim::LaserScan> scan(double t_s) { return lasers.scan(scene, robot, t_s, rng); }
+};
+
+TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
+  RoomWithAnObstacle room;
+  Costmap cm(room.map);
+  const sim::Pose2 robot = room.robot;
+  auto scans = room.scan(0.0);
   cm.updateFromScans(robot, scans);
   // The obstacle's near face is marked, the static walls are not duplicated, free space stays free.
   const Cell face = cm.worldToCell(-2.25 + 0.01, -2.9);
@@ -87,8 +99,8 @@ TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
   EXPECT_GT(marked, 5);
   EXPECT_LT(marked, 60);
   // Remove it: the beams now pass through and clear the cells.
-  scene.circles.clear();
-  scans = lasers.scan(scene, robot, 0.1, rng);
+  room.scene.circles.clear();
+  scans = room.scan(0.1);
   cm.updateFromScans(robot, scans);
   EXPECT_FALSE(cm.obstacleMarked(face.ix, face.iy));
   EXPECT_LT(cm.costAt(-2.24, -2.9), Costmap::kInscribed);
@@ -97,14 +109,10 @@ TEST(CostmapTest, LaserScansMarkNewObstaclesAndClearThemWhenGone) {
 TEST(CostmapTest, AScanThatChangesNoMarkLeavesTheCostsAsTheyWere) {
   // Scans of an unchanged room mark and clear what the last ones did: the costs stand, with no
   // new version; a mark set by hand since the last refresh is still taken in by the next scan.
-  auto map = std::make_shared<OccupancyMap>(testing::workstationGrid());
-  Costmap cm(map);
-  testing::Scene2 scene = testing::workstationScene();
-  scene.circles.push_back({-2.0, -2.9, 0.25});
-  testing::LaserSim lasers;
-  std::mt19937_64 rng(1);
-  const sim::Pose2 robot{-3.6, -2.9, 0.0};
-  const auto scans = lasers.scan(scene, robot, 0.0, rng);
+  RoomWithAnObstacle room;
+  Costmap cm(room.map);
+  const sim::Pose2 robot = room.robot;
+  const auto scans = room.scan(0.0);
   cm.updateFromScans(robot, scans);
   const std::uint64_t version = cm.version();
   const std::vector<std::uint8_t> costs = cm.costs();
@@ -116,7 +124,7 @@ TEST(CostmapTest, AScanThatChangesNoMarkLeavesTheCostsAsTheyWere) {
   cm.updateFromScans(robot, scans);
   EXPECT_GT(cm.version(), version);
   EXPECT_EQ(cm.costAt(-1.6, -2.9), Costmap::kLethal);
-  Costmap rebuilt(map);  // the same layers, refreshed from scratch
+  Costmap rebuilt(room.map);  // the same layers, refreshed from scratch
   rebuilt.markObstacle(-1.6, -2.9);
   rebuilt.updateFromScans(robot, scans);
   EXPECT_EQ(cm.costs(), rebuilt.costs());
