@@ -52,9 +52,9 @@ struct TrackerConfig {
   // tracking nothing: at 0.4 ViSP gave up on some views of the bracket from a person's clicks
   // that, let run, it fits to 0.2-0.4 mm.
   double visp_min_good_edge_ratio = 0.2;
-  int track_iterations = 4;      // track() calls on the same frame to converge
-  int vvs_max_iterations = 30;   // ViSP's virtual visual servoing iterations inside one track()
-  int depth_sampling_step = 8;   // dense depth: at most every n-th pixel in u and v (adaptive)
+  int track_iterations = 4;     // track() calls on the same frame to converge
+  int vvs_max_iterations = 30;  // ViSP's virtual visual servoing iterations inside one track()
+  int depth_sampling_step = 8;  // dense depth: at most every n-th pixel in u and v (adaptive)
   QualityGate gate;
 };
 

@@ -383,19 +383,17 @@ ArmPlanResult ArmPlanner::plan(const ArmPlanRequest& request) const {
       return failure(ArmFailure::kConstraintNotSatisfiable,
                      "goal does not project within the joint limits", t0);
     goal_m = x;
-    for (const auto& [name, q, q_m] : {std::tuple{"start", &start, &start_m},
-                                        std::tuple{"goal", &goal, &goal_m}}) {
+    for (const auto& [name, q, q_m] :
+         {std::tuple{"start", &start, &start_m}, std::tuple{"goal", &goal, &goal_m}}) {
+      // Within the limits already (projectWithinLimits): what is left is contact.
       std::string why;
-      if (!kin.withinLimits(*q_m))
-        why = "outside the joint limits";
-      else if (!model_.isValid(*q_m, request.check))
+      if (!model_.isValid(*q_m, request.check))
         why = contactText(model_, *q_m, request.check);
       else if (!isSegmentValid(*q, *q_m, request.check, step_m))
         why = "the move onto it collides";
       if (!why.empty())
         return failure(ArmFailure::kConstraintNotSatisfiable,
-                       std::string(name) + " projected onto the constraint is invalid: " + why,
-                       t0);
+                       std::string(name) + " projected onto the constraint is invalid: " + why, t0);
     }
   }
 
