@@ -341,7 +341,8 @@ struct CollisionModel::Impl {
     std::unique_ptr<RobotObject> plain;
     std::unique_ptr<RobotObject> inflated;
     FastShape fast;
-    Pose X_LS_fast;
+    int frame = -1;  // the fast path's moving frame carrying the shape, and its pose there
+    Pose X_FS;
     // The fast path's scratch: the pose of this query, and whether the FCL objects have it yet.
     mutable Pose X_WS;
     mutable Aabb aabb;  // for the world checks
@@ -391,48 +392,69 @@ struct CollisionModel::Impl {
   sim::Pose2 base;
   Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
   mutable std::vector<Eigen::Isometry3d> X_BL;  // scratch
-  // The fast path's forward kinematics: each link's fixed origin in its parent, and how its
-  // joint turns it (about +z or -z of the link, as every iiwa joint does, or another axis).
-  struct FkLink {
-    int parent = -1;
+  // The fast path's forward kinematics over the frames that move: the root link and each link
+  // with a joint. A link fixed to its parent (flange, gripper, cup, camera) rides in the frame of
+  // its nearest moving ancestor, and its shapes are expressed there, so a query composes one pose
+  // per joint and one per shape instead of one per URDF link.
+  struct MovingFrame {
+    int parent = -1;  // index into frames; -1: the base
     int joint = -1;
-    Pose X_PL;
-    int z_sign = 0;  // +1 / -1: about +z / -z; 0: about axis
+    Pose X_PF;       // at q = 0, in the parent frame
+    int z_sign = 0;  // +1 / -1: the joint turns about +z / -z of the frame; 0: about axis
     Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
   };
-  std::vector<FkLink> fk;
-  mutable std::vector<Pose> X_WL;  // scratch
+  std::vector<MovingFrame> frames;
+  std::vector<int> frame_of_link;  // per link
+  std::vector<Pose> X_FL;          // per link: its pose in its moving frame
+  mutable std::vector<Pose> X_WF;  // scratch, per frame
 
   void buildFk() {
-    for (const RobotLink& link : kin.links()) {
-      FkLink f;
-      f.parent = link.parent;
+    const auto& links = kin.links();
+    frame_of_link.assign(links.size(), -1);
+    X_FL.assign(links.size(), Pose{});
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      const RobotLink& link = links[l];
+      const Pose X_PL = Pose::of(link.X_PL);
+      if (link.parent >= 0 && link.joint < 0) {
+        frame_of_link[l] = frame_of_link[link.parent];
+        X_FL[l] = X_FL[link.parent] * X_PL;
+        continue;
+      }
+      MovingFrame f;
       f.joint = link.joint;
-      f.X_PL = Pose::of(link.X_PL);
+      f.parent = link.parent >= 0 ? frame_of_link[link.parent] : -1;
+      f.X_PF = link.parent >= 0 ? X_FL[link.parent] * X_PL : X_PL;
       f.axis = link.axis_L.normalized();
       if ((f.axis - Eigen::Vector3d::UnitZ()).norm() < 1e-12) f.z_sign = 1;
       if ((f.axis + Eigen::Vector3d::UnitZ()).norm() < 1e-12) f.z_sign = -1;
-      fk.push_back(f);
+      frame_of_link[l] = static_cast<int>(frames.size());
+      frames.push_back(f);
     }
-    X_WL.resize(fk.size());
+    X_WF.resize(frames.size());
+    for (auto& rs : robot) expressInMovingFrame(rs);
   }
-  void worldLinkPoses(const ArmConfig& q) const {
+  void expressInMovingFrame(RobotShape& rs) const {
+    rs.frame = frame_of_link[rs.link];
+    rs.X_FS = X_FL[rs.link] * Pose::of(rs.X_LS);
+  }
+  void worldFramePoses(const ArmConfig& q) const {
     const Pose base = Pose::of(X_WB);
-    for (std::size_t i = 0; i < fk.size(); ++i) {
-      const FkLink& f = fk[i];
-      Pose X_PL = f.X_PL;
-      if (f.joint >= 0) {
-        if (f.z_sign != 0) {
-          const double a = f.z_sign * q[f.joint];
-          const double c = std::cos(a), s = std::sin(a);
-          const Eigen::Vector3d x = f.X_PL.R.col(0), y = f.X_PL.R.col(1);
-          X_PL.R.col(0) = c * x + s * y;
-          X_PL.R.col(1) = c * y - s * x;
-        } else {
-          X_PL.R = f.X_PL.R * Eigen::AngleAxisd(q[f.joint], f.axis).toRotationMatrix();
-        }
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const MovingFrame& f = frames[i];
+      const Pose& parent = f.parent >= 0 ? X_WF[f.parent] : base;
+      Pose& X = X_WF[i];
+      X = parent * f.X_PF;
+      if (f.joint < 0) continue;
+      if (f.z_sign != 0) {
+        // The joint's turn about the frame's own z: only its x and y columns change.
+        const double a = f.z_sign * q[f.joint];
+        const double c = std::cos(a), s = std::sin(a);
+        const Eigen::Vector3d x = X.R.col(0), y = X.R.col(1);
+        X.R.col(0) = c * x + s * y;
+        X.R.col(1) = c * y - s * x;
+      } else {
+        X.R = X.R * Eigen::AngleAxisd(q[f.joint], f.axis).toRotationMatrix();
       }
-      X_WL[i] = (f.parent >= 0 ? X_WL[f.parent] : base) * X_PL;
     }
   }
 
@@ -462,7 +484,6 @@ struct CollisionModel::Impl {
         rs.plain = std::make_unique<RobotObject>(shape, 0.0);
         rs.inflated = std::make_unique<RobotObject>(shape, options.margin_m);
         rs.fast = FastShape(shape, options.margin_m);
-        rs.X_LS_fast = Pose::of(rs.X_LS);
         robot.push_back(std::move(rs));
         robot_checks_world.push_back(movingGroup(static_cast<int>(l)) != base_group);
       }
@@ -551,13 +572,13 @@ struct CollisionModel::Impl {
   // firstContact's, from cheaper tests where they decide.
   bool fastCollides(const ArmConfig& q, const CheckOptions& check) const {
     ++stats.queries;
-    worldLinkPoses(q);
+    worldFramePoses(q);
     for (const auto& rs : robot) {
-      rs.X_WS = X_WL[rs.link] * rs.X_LS_fast;
+      rs.X_WS = X_WF[rs.frame] * rs.X_FS;
       rs.placed = false;
     }
     for (const auto& hs : held) {
-      hs.X_WS = X_WL[hs.link] * hs.X_LS_fast;
+      hs.X_WS = X_WF[hs.frame] * hs.X_FS;
       hs.placed = false;
     }
     const auto pairCollides = [&](const RobotShape& a, const RobotShape& b) {
@@ -729,7 +750,7 @@ void CollisionModel::attachPart(const std::vector<sim::Shape>& shapes_O,
     hs.plain = std::make_unique<RobotObject>(shape, 0.0);
     hs.inflated = std::make_unique<RobotObject>(shape, impl_->options.margin_m);
     hs.fast = FastShape(shape, impl_->options.margin_m);
-    hs.X_LS_fast = Pose::of(hs.X_LS);
+    impl_->expressInMovingFrame(hs);
     impl_->held_radius =
         std::max(impl_->held_radius, hs.X_LS.translation().norm() + boundingRadius(shape));
     impl_->held.push_back(std::move(hs));
