@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 
 namespace evb::planning {
 namespace {
@@ -145,19 +146,64 @@ void Amcl::sensorUpdate(std::span<const sim::LaserScan> scans) {
   for (auto& p : particles_) p.weight /= total;
 }
 
-void Amcl::resampleLowVariance() {
-  const int n = static_cast<int>(particles_.size());
-  std::vector<Particle> out(n);
-  std::uniform_real_distribution<double> u(0.0, 1.0 / n);
-  const double r = u(rng_);
-  double c = particles_[0].weight;
+namespace {
+
+// The particle indices a low-variance draw of n particles takes, in order (r in [0, 1/n)).
+template <typename Visit>
+void lowVarianceDraw(const std::vector<Particle>& particles, int n, double r, Visit&& visit) {
+  const int count = static_cast<int>(particles.size());
+  double c = particles[0].weight;
   int i = 0;
   for (int m = 0; m < n; ++m) {
     const double target = r + static_cast<double>(m) / n;
-    while (target > c && i < n - 1) c += particles_[++i].weight;
-    out[m].pose = particles_[i].pose;
-    out[m].weight = 1.0 / n;
+    while (target > c && i < count - 1) c += particles[++i].weight;
+    visit(i);
   }
+}
+
+}  // namespace
+
+// Fox's bound on the number of samples: with k occupied bins, n = (k - 1) / (2 eps) *
+// (1 - 2 / (9 (k - 1)) + sqrt(2 / (9 (k - 1))) z)^3 (the Wilson-Hilferty chi-square quantile).
+// The bins are those a low-variance draw of num_particles would occupy (with its points at the
+// middle of each step, so that counting draws nothing from the filter's generator).
+int Amcl::kldSampleSize() const {
+  const int n_max = std::max(1, config_.num_particles);
+  const int n_min = std::clamp(config_.min_particles, 1, n_max);
+  std::vector<std::int64_t> bins;
+  bins.reserve(static_cast<std::size_t>(n_max));
+  const auto cell = [](double v, double size) {
+    return static_cast<std::int64_t>(std::floor(v / size));
+  };
+  std::int64_t last_index = -1;
+  lowVarianceDraw(particles_, n_max, 0.5 / n_max, [&](int i) {
+    if (i == last_index) return;
+    last_index = i;
+    const sim::Pose2& q = particles_[i].pose;
+    // 2^20 bins per axis: far more than any map holds at half a metre.
+    const std::int64_t bx = cell(q.x, config_.kld_bin_xy_m) & 0xFFFFF;
+    const std::int64_t by = cell(q.y, config_.kld_bin_xy_m) & 0xFFFFF;
+    const std::int64_t byaw = cell(wrapAngle(q.yaw) + M_PI, config_.kld_bin_yaw_rad) & 0xFFFFF;
+    bins.push_back((bx << 40) | (by << 20) | byaw);
+  });
+  std::sort(bins.begin(), bins.end());
+  const auto k = static_cast<double>(std::unique(bins.begin(), bins.end()) - bins.begin());
+  if (k <= 1.0) return n_min;
+  const double a = 2.0 / (9.0 * (k - 1.0));
+  const double b = 1.0 - a + std::sqrt(a) * config_.kld_z;
+  const double n = (k - 1.0) / (2.0 * config_.kld_err) * b * b * b;
+  return static_cast<int>(
+      std::clamp(std::ceil(n), static_cast<double>(n_min), static_cast<double>(n_max)));
+}
+
+void Amcl::resampleLowVariance() {
+  const int n = kldSampleSize();
+  std::vector<Particle> out;
+  out.reserve(static_cast<std::size_t>(n));
+  std::uniform_real_distribution<double> u(0.0, 1.0 / n);
+  lowVarianceDraw(particles_, n, u(rng_), [&](int i) {
+    out.push_back({particles_[i].pose, 1.0 / n});
+  });
   particles_ = std::move(out);
   ++resamples_;
 }

@@ -16,7 +16,17 @@
 namespace evb::planning {
 
 struct AmclConfig {
-  int num_particles = 1000;
+  int num_particles = 1000;  // drawn at initialisation; the most the filter ever keeps
+  // KLD-sampling (Fox, 2003): each resampling keeps as many particles as the spread of the
+  // posterior needs, so that the sample's KL divergence from it stays below kld_err with
+  // probability 1 - delta (kld_z is that upper standard normal quantile), counted over histogram
+  // bins of kld_bin_xy_m x kld_bin_xy_m x kld_bin_yaw_rad, and never fewer than min_particles.
+  // A converged filter runs on the minimum; a spread one grows back towards num_particles.
+  int min_particles = 200;
+  double kld_err = 0.01;
+  double kld_z = 2.326;  // delta = 0.01
+  double kld_bin_xy_m = 0.5;
+  double kld_bin_yaw_rad = 0.1745;  // 10 degrees
   // Motion noise (standard deviations per unit of motion since the last filter update).
   double trans_per_m = 0.05;    // along-track and cross-track, per metre driven
   double trans_per_rad = 0.01;  // per radian turned
@@ -80,6 +90,7 @@ class Amcl {
   void motionUpdate(const sim::Pose2& delta_B);
   void sensorUpdate(std::span<const sim::LaserScan> scans);
   void resampleLowVariance();
+  int kldSampleSize() const;
   void computeEstimate();
   double logLikelihoodAt(double x, double y) const;
 

@@ -15,15 +15,18 @@ struct AmclRun {
   double max_yaw_error_after_5s_rad = 0.0;
   double mean_update_ms = 0.0;
   int updates = 0;
+  std::size_t particles_after_first_resample = 0;
+  std::size_t particles_at_end = 0;
 };
 
 // Drives the kinematic base on a fixed arc near the workstation, feeding odometry and scans.
-AmclRun runAmcl(std::uint64_t seed, const sim::Pose2& init_error, double sigma_xy,
-                double sigma_yaw) {
+AmclRun runAmcl(std::uint64_t seed, const sim::Pose2& init_error, double sigma_xy, double sigma_yaw,
+                double beam_weight = AmclConfig{}.beam_weight) {
   static const auto map = std::make_shared<const OccupancyMap>(testing::workstationGrid());
   static const testing::Scene2 scene = testing::workstationScene();
   AmclConfig cfg;
   cfg.seed = seed;
+  cfg.beam_weight = beam_weight;
   Amcl amcl(map, cfg);
   const sim::Pose2 start{-3.6, -2.9, 0.0};
   testing::KinematicBase base(start, BaseLimits{}, seed + 100);
@@ -40,6 +43,8 @@ AmclRun runAmcl(std::uint64_t seed, const sim::Pose2& init_error, double sigma_x
     if (amcl.update(base.odometry(), scans)) {
       ms += amcl.lastUpdateMs();
       ++r.updates;
+      if (amcl.resamples() == 1 && r.particles_after_first_resample == 0)
+        r.particles_after_first_resample = amcl.particles().size();
     }
     const sim::Pose2 e = amcl.estimate(), g = base.truePose();
     const double err = std::hypot(e.x - g.x, e.y - g.y);
@@ -52,6 +57,7 @@ AmclRun runAmcl(std::uint64_t seed, const sim::Pose2& init_error, double sigma_x
     // A gentle S-curve: forward, sideways and turning, always at least 0.8 m from obstacles.
     base.step({0.35, 0.1 * std::sin(0.5 * t), 0.12 * std::cos(0.3 * t)}, dt);
   }
+  r.particles_at_end = amcl.particles().size();
   r.estimate = amcl.estimate();
   r.truth = base.truePose();
   r.mean_update_ms = r.updates ? ms / r.updates : 0.0;
@@ -73,6 +79,20 @@ TEST(AmclTest, TracksWithCentimetreErrorFromAKnownStartAndIsFast) {
   EXPECT_LT(r.max_error_after_5s_m, 0.03);
   // The budget is 5 ms per update with 1,000 particles; leave room for sanitizer builds.
   EXPECT_LT(r.mean_update_ms, 15.0);
+}
+
+TEST(AmclTest, KeepsAsManyParticlesAsTheSpreadNeeds) {
+  // Started 30 cm and 10 degrees off with a wide cloud, and with beams weighted so little that
+  // one scan cannot settle it, the first resampling spans many histogram bins and keeps far more
+  // than the minimum. A converged cloud (a few cm) fills one bin, or two where it straddles a bin
+  // edge: 200 or 330 particles with the defaults.
+  const AmclConfig defaults;
+  const AmclRun r = runAmcl(3, {0.2, 0.2, 0.17}, 0.3, 0.2, 0.02);
+  EXPECT_GT(r.particles_after_first_resample, 2u * defaults.min_particles);
+  EXPECT_LE(r.particles_after_first_resample, static_cast<std::size_t>(defaults.num_particles));
+  EXPECT_GE(r.particles_at_end, static_cast<std::size_t>(defaults.min_particles));
+  EXPECT_LE(r.particles_at_end, 330u);
+  EXPECT_LT(r.max_error_after_5s_m, 0.05);
 }
 
 TEST(AmclTest, DeterministicForASeed) {
