@@ -158,8 +158,7 @@ struct World::Impl {
       p.X_WO = X_WO;
       p.v_WO.setZero();
       p.w_W.setZero();
-      p.asleep = false;
-      p.rest_time_s = 0.0;
+      p.wake();
       p.pose_version++;
       part_set.sim_dirty = true;
       return;

@@ -47,7 +47,7 @@ struct ObstacleState {
 struct WorldSnapshot {
   double time_s = 0.0;
   Pose2 base_pose_true;
-  Pose2 base_odometry;             // drifting dead-reckoning estimate
+  Pose2 base_odometry;          // drifting dead-reckoning estimate
   BaseTwist base_velocity;      // true body-frame velocity
   BaseTwist base_velocity_cmd;  // last command
   std::vector<double> arm_q_rad;
@@ -67,6 +67,7 @@ struct WorldOptions {
   bool allow_sleep = true;        // lock parts at rest
   double sleep_speed_mps = 0.02;  // a part slower than this (spin < 10x this in rad/s) ...
   double sleep_after_s = 0.3;     // ... for this long goes to sleep
+  double sleep_average_s = 0.05;  // speeds are judged averaged over about this long
 };
 
 /// The simulated workstation. Guarantees: step() is deterministic (same scenario, robot, seed and

@@ -1,13 +1,14 @@
 // When parts wake and when they go to sleep.
 #include "sim/detail/part_sleep.h"
 
+#include <algorithm>
+
 namespace evb::sim::detail {
 
 void wakeAround(PartSet& set, const Eigen::AlignedBox3d& region) {
   for (PartRuntime& p : set.parts) {
     if (p.asleep && p.collider.aabbInWorld(p.X_WO, 0.0).intersects(region)) {
-      p.asleep = false;
-      p.rest_time_s = 0.0;
+      p.wake();
       set.sim_dirty = true;
     }
   }
@@ -25,8 +26,8 @@ void PartSleep::wakeNearMovers(PartSet& set,
   for (std::size_t i = 0; i < set.parts.size(); ++i) {
     const PartRuntime& p = set.parts[i];
     if (p.asleep) continue;
-    if (static_cast<int>(i) == set.held || p.v_WO.norm() > 2.5 * options_.sleep_speed_mps ||
-        p.w_W.norm() > 10.0 * options_.sleep_speed_mps) {
+    if (static_cast<int>(i) == set.held || p.v_com_avg.norm() > 2.5 * options_.sleep_speed_mps ||
+        p.w_avg.norm() > 10.0 * options_.sleep_speed_mps) {
       movers.push_back(p.collider.aabbInWorld(p.X_WO, 0.01));
     }
   }
@@ -35,8 +36,7 @@ void PartSleep::wakeNearMovers(PartSet& set,
     Eigen::AlignedBox3d box = p.collider.aabbInWorld(p.X_WO, 0.0);
     for (const auto& m : movers) {
       if (box.intersects(m)) {
-        p.asleep = false;
-        p.rest_time_s = 0.0;
+        p.wake();
         set.sim_dirty = true;
         break;
       }
@@ -47,12 +47,16 @@ void PartSleep::wakeNearMovers(PartSet& set,
 void PartSleep::sleepAtRest(PartSet& set, double h_s) const {
   std::vector<PartRuntime>& parts = set.parts;
   const int held = set.held;
+  // An exponential moving average with time constant sleep_average_s.
+  const double blend = std::min(1.0, h_s / std::max(options_.sleep_average_s, 1e-9));
   for (std::size_t i = 0; i < parts.size(); ++i) {
     PartRuntime& p = parts[i];
     if (p.asleep || static_cast<int>(i) == held) continue;
-    Eigen::Vector3d v_com = p.v_WO + p.w_W.cross(p.X_WO.linear() * p.cls->com_O_m);
-    bool slow =
-        v_com.norm() < options_.sleep_speed_mps && p.w_W.norm() < 10.0 * options_.sleep_speed_mps;
+    const Eigen::Vector3d v_com = p.v_WO + p.w_W.cross(p.X_WO.linear() * p.cls->com_O_m);
+    p.v_com_avg += blend * (v_com - p.v_com_avg);
+    p.w_avg += blend * (p.w_W - p.w_avg);
+    const bool slow = p.v_com_avg.norm() < options_.sleep_speed_mps &&
+                      p.w_avg.norm() < 10.0 * options_.sleep_speed_mps;
     p.rest_time_s = slow ? p.rest_time_s + h_s : 0.0;
   }
   // A resting part sleeps only with every awake part it touches (a stack sleeps as one island;

@@ -23,10 +23,11 @@ class PartSleep {
   explicit PartSleep(const WorldOptions& options) : options_(options) {}
 
   /// Wakes the sleeping parts near a mover: the robot's links (while robot_moving; at X_WL), the
-  /// held part and any awake part faster than the sleep thresholds.
+  /// held part and any awake part whose averaged speed is above the sleep thresholds.
   void wakeNearMovers(PartSet& set, const std::vector<std::pair<int, Collider>>& link_colliders,
                       const std::vector<Eigen::Isometry3d>& X_WL, bool robot_moving) const;
-  /// After an integrated substep of h_s: advances the free parts' rest clocks and puts to sleep
+  /// After an integrated substep of h_s: updates the free parts' averaged speeds, advances their
+  /// rest clocks (running while the averages are below the thresholds) and puts to sleep
   /// the parts that rested long enough (or fell out of the world) with all they touch.
   void sleepAtRest(PartSet& set, double h_s) const;
 

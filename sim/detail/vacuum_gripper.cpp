@@ -49,8 +49,7 @@ void VacuumGripper::attach(int i, const Eigen::Isometry3d& X_WE, const Eigen::Is
   set.held = i;
   X_EO_held_ = X_WE.inverse() * p.X_WO;
   dynamics.setWeldFrames(p.weld, X_BodyCup, X_EO_held_.inverse());
-  p.asleep = false;
-  p.rest_time_s = 0.0;
+  p.wake();
   set.sim_dirty = true;
   worldLogger()->debug("vacuum: holding {}", p.spec.id);
 }
@@ -58,8 +57,7 @@ void VacuumGripper::attach(int i, const Eigen::Isometry3d& X_WE, const Eigen::Is
 void VacuumGripper::release(PartSet& set) {
   if (set.held < 0) return;
   PartRuntime& p = set.parts[set.held];
-  p.asleep = false;
-  p.rest_time_s = 0.0;
+  p.wake();
   set.held = -1;
   set.sim_dirty = true;
   worldLogger()->debug("vacuum: released {}", p.spec.id);

@@ -30,10 +30,23 @@ struct PartRuntime {
   Eigen::Vector3d w_W = Eigen::Vector3d::Zero();
   bool asleep = true;
   double rest_time_s = 0.0;
+  // Velocities averaged over the last few tens of milliseconds (PartSleep): what "at rest" and
+  // "moving" are judged by, so that contact chatter (a stack's springs trading momentum back
+  // and forth from one millisecond to the next) neither keeps a part awake nor wakes others.
+  Eigen::Vector3d v_com_avg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d w_avg = Eigen::Vector3d::Zero();
   int mobod = -1;  // SimTK::MobilizedBodyIndex of its Free mobilizer (kept as int: no Simbody)
   std::size_t weld = 0;            // its vacuum weld in SimbodyModel::welds
   int scene_index = -1;            // its body in the published SceneGeometry
   std::uint64_t pose_version = 1;  // bumped whenever X_WO changes
+
+  /// Free to move again, with its rest clock and averages started afresh.
+  void wake() {
+    asleep = false;
+    rest_time_s = 0.0;
+    v_com_avg.setZero();
+    w_avg.setZero();
+  }
 };
 
 /// All parts, the one on the cup, and whether the Simbody state must be rebuilt.

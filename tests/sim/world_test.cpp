@@ -135,6 +135,28 @@ TEST(World, InterlockingBracketsAreNotThrownOutOfTheBin) {
   }
 }
 
+// Eight battery modules stacked in their bin, each let go 5 cm above the one before, as the
+// mission stacks them: the springs of a tall stack trade momentum back and forth every
+// millisecond, and the stack must still fall asleep soon after the last module lands (once it
+// stayed awake for a minute of simulated time, integrated all along).
+TEST(World, AStackOfEightModulesFallsAsleepSoonAfterTheLastLands) {
+  auto w = makeWorld("case_a");
+  const BinSpec* bin = w->scenario().binFor(PartClass::kBatteryModule);
+  const double floor_top = bin->floor_thickness_m;
+  for (int k = 1; k <= 8; ++k) {
+    const double z = floor_top + 0.035 * (k - 1) + 0.05;
+    w->setPartPose("battery_module_" + std::to_string(k),
+                   poseAt(bin->pose.x, bin->pose.y, z, bin->pose.yaw));
+    w->step(1.5);
+  }
+  w->step(1.5);
+  for (int k = 1; k <= 8; ++k) {
+    const std::string id = "battery_module_" + std::to_string(k);
+    EXPECT_EQ(locationOf(*w, id), PartLocation::kInOwnBin) << id;
+    EXPECT_TRUE(w->partState(id)->asleep) << id;
+  }
+}
+
 // Puts a part in the air so that its grasp face touches the cup, tilted about x by tilt_rad.
 Eigen::Isometry3d partUnderCup(const World& w, const std::string& id, double tilt_rad) {
   Eigen::Isometry3d X_WE = w.framePose("suction_cup");
