@@ -157,6 +157,31 @@ TEST(World, AStackOfEightModulesFallsAsleepSoonAfterTheLastLands) {
   }
 }
 
+// An L bracket let go 33 cm above one that lies in the bin turned the same way, 2 cm along its
+// flange (case A seed 10's last bracket, released at the pose the place planner chose): the
+// brackets nest, and the falling one must come to rest in the bin, not leap out of it.
+TEST(World, ABracketDroppedOntoOneTurnedTheSameWayStaysInTheBin) {
+  auto w = makeWorld("case_a");
+  const auto pose = [](double x, double y, double z, double qw, double qx, double qy, double qz) {
+    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+    X.linear() = Eigen::Quaterniond(qw, qx, qy, qz).normalized().toRotationMatrix();
+    X.translation() = Eigen::Vector3d(x, y, z);
+    return X;
+  };
+  w->setPartPose("l_bracket_7", pose(1.399872, 2.268532, 0.019691, -0.002549, 0, 0.000998, 1));
+  w->step(2.0);
+  ASSERT_TRUE(w->partState("l_bracket_7")->asleep);
+  w->setPartPose("l_bracket_1", pose(1.398683, 2.248220, 0.349692, 0.000483, 0, 0.000998, 1));
+  double highest = 0.0;
+  for (int i = 0; i < 300; ++i) {
+    w->step(0.01);
+    highest = std::max(highest, w->partState("l_bracket_1")->X_WO.translation().z());
+  }
+  EXPECT_LT(highest, 0.36) << "the dropped bracket bounced up";
+  for (const char* id : {"l_bracket_1", "l_bracket_7"})
+    EXPECT_EQ(locationOf(*w, id), PartLocation::kInOwnBin) << id;
+}
+
 // Puts a part in the air so that its grasp face touches the cup, tilted about x by tilt_rad.
 Eigen::Isometry3d partUnderCup(const World& w, const std::string& id, double tilt_rad) {
   Eigen::Isometry3d X_WE = w.framePose("suction_cup");
