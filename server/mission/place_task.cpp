@@ -112,6 +112,8 @@ void PlaceTask::start(const std::string& bin_id) {
       // The part just let go may lie against the cup or the camera (a low release): leaving it
       // means moving away from it, so it is no obstacle for this motion. Left hanging in the
       // bin, the arm would be driven to the next view point and into the tray.
+      missionLog()->debug("t={:.1f}s: {} lies against the arm ({}); leaving it regardless",
+                          io_.time(), part_id, failure);
       back = planners_.planTo(view, nav_.estimate(), "place: back to the view pose", &failure,
                               {planners_.bodyIdOf(part_id)});
     }
