@@ -111,6 +111,14 @@ struct Pose {
       out.p[i] = R(i, 0) * o.p[0] + R(i, 1) * o.p[1] + R(i, 2) * o.p[2] + p[i];
     return out;
   }
+  // this * (I, t): the same sums as operator* for the translation; the rotation is R itself
+  // (what the product with an identity gives, but for the sign of a zero).
+  Pose translated(const Eigen::Vector3d& t) const {
+    Pose out;
+    out.R = R;
+    for (int i = 0; i < 3; ++i) out.p[i] = R(i, 0) * t[0] + R(i, 1) * t[1] + R(i, 2) * t[2] + p[i];
+    return out;
+  }
   Eigen::Isometry3d isometry() const {
     Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
     X.linear() = R;
@@ -343,6 +351,10 @@ struct CollisionModel::Impl {
     FastShape fast;
     int frame = -1;  // the fast path's moving frame carrying the shape, and its pose there
     Pose X_FS;
+    bool X_FS_unrotated = false;  // X_FS.R is exactly the identity: a query only translates
+    Pose worldPose(const Pose& X_WF) const {
+      return X_FS_unrotated ? X_WF.translated(X_FS.p) : X_WF * X_FS;
+    }
     // The fast path's scratch: the pose of this query, and whether the FCL objects have it yet.
     mutable Pose X_WS;
     mutable Aabb aabb;  // for the world checks
@@ -436,6 +448,7 @@ struct CollisionModel::Impl {
   void expressInMovingFrame(RobotShape& rs) const {
     rs.frame = frame_of_link[rs.link];
     rs.X_FS = X_FL[rs.link] * Pose::of(rs.X_LS);
+    rs.X_FS_unrotated = rs.X_FS.R == Eigen::Matrix3d::Identity();
   }
   void worldFramePoses(const ArmConfig& q) const {
     const Pose base = Pose::of(X_WB);
@@ -574,11 +587,11 @@ struct CollisionModel::Impl {
     ++stats.queries;
     worldFramePoses(q);
     for (const auto& rs : robot) {
-      rs.X_WS = X_WF[rs.frame] * rs.X_FS;
+      rs.X_WS = rs.worldPose(X_WF[rs.frame]);
       rs.placed = false;
     }
     for (const auto& hs : held) {
-      hs.X_WS = X_WF[hs.frame] * hs.X_FS;
+      hs.X_WS = hs.worldPose(X_WF[hs.frame]);
       hs.placed = false;
     }
     const auto pairCollides = [&](const RobotShape& a, const RobotShape& b) {
