@@ -22,6 +22,7 @@ constexpr double kMaxContactOmega = 2000.0;
 constexpr double kContactZeta = 0.5;  // restitution ~0.2: parts do not bounce out of bins
 constexpr double kFriction = 0.5;
 constexpr double kMaxDepenetrationSpeed = 1.0;  // m/s
+constexpr double kTunnelDepth = 0.003;          // m: deeper than a 3.4 m/s impact sinks
 
 struct BodyKinematics {
   Eigen::Isometry3d X_WB;
@@ -94,13 +95,15 @@ class ContactForce : public SimTK::Force::Custom::Implementation {
       double k = m_n * omega * omega;
       double c = 2.0 * kContactZeta * m_n * omega;
       double vn = v_rel.dot(cp.n_W);
-      // Deep squeezes saturate, and the spring never pushes the point apart faster than
-      // kMaxDepenetrationSpeed (as PhysX's max depenetration velocity), not even within one step:
-      // a point found 3 cm deep (an L bracket that fell into a nested one) would otherwise gain
-      // metres per second in a single step. Two thin parts that tunnelled into each other are
-      // pulled apart gently instead of storing the squeeze and throwing a part metres high.
-      const double spring_limit = m_n * std::max(0.0, kMaxDepenetrationSpeed - vn) / step;
-      const double spring = std::min(k * std::min(cp.depth, 0.01), spring_limit);
+      // Deep squeezes saturate, and the spring stops pushing once the point separates faster than
+      // kMaxDepenetrationSpeed (as PhysX's max depenetration velocity). A point deeper than any
+      // impact sinks (kTunnelDepth) has tunnelled: its spring may not even give it that speed
+      // within one step, or a point found 3 cm deep (an L bracket that fell into a nested one)
+      // would gain metres per second in a single step. Two thin parts that tunnelled into each
+      // other are pulled apart gently instead of storing the squeeze and throwing a part high.
+      double spring = vn < kMaxDepenetrationSpeed ? k * std::min(cp.depth, 0.01) : 0.0;
+      if (cp.depth > kTunnelDepth)
+        spring = std::min(spring, m_n * std::max(0.0, kMaxDepenetrationSpeed - vn) / step);
       double fn = spring - c * vn;
       if (fn <= 0.0) continue;
       Eigen::Vector3d f = fn * cp.n_W;
