@@ -157,7 +157,8 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
   }
   std::sort(amcl_ms.begin(), amcl_ms.end());
   amcl_ms.erase(std::unique(amcl_ms.begin(), amcl_ms.end()), amcl_ms.end());
-  figures.push_back({"amcl_update_ms", percentile(amcl_ms, 0.5), "ms", "<= 5 (1,000 particles)"});
+  figures.push_back(
+      {"amcl_update_ms", percentile(amcl_ms, 0.5), "ms", "<= 5 (at most 1,000 particles)"});
   figures.push_back({"amcl_err_m_p95", percentile(loc_err, 0.95), "m", "<= 0.05"});
 
   {
