@@ -1,5 +1,5 @@
 // AMCL: omni odometry motion model, likelihood-field sensor model, ESS-triggered low-variance
-// resampling.
+// resampling to the size KLD-sampling gives.
 #include "planning/amcl.h"
 
 #include <algorithm>

@@ -1,5 +1,6 @@
 // Adaptive Monte Carlo localisation: a particle filter over (x, y, yaw) in the map frame with the
-// omnidirectional odometry motion model and a likelihood-field model over both laser scans.
+// omnidirectional odometry motion model and a likelihood-field model over both laser scans, its
+// sample size adapted at each resampling by KLD-sampling.
 #pragma once
 
 #include <Eigen/Core>
