@@ -293,22 +293,20 @@ struct Tracker::Impl {
   std::vector<vpColVector> cloud;
   std::array<int, 4> roi{0, 0, 0, 0};  // u0 v0 u1 v1 of the cloud's non-zero region
 
-  // The moving-edge settings with their 180 convolution masks, computed once: building them took
-  // 1.5 ms of the 2.4 ms a new tracker cost.
-  const vpMe& movingEdge() const {
-    if (!moving_edge) {
-      moving_edge = std::make_unique<vpMe>();
-      moving_edge->setMaskSize(5);
-      moving_edge->setMaskNumber(180);
-      moving_edge->setRange(static_cast<unsigned int>(config.me_range_px));
-      moving_edge->setThreshold(config.me_threshold);
-      moving_edge->setMu1(0.5);
-      moving_edge->setMu2(0.5);
-      moving_edge->setSampleStep(config.me_sample_step_px);
-    }
-    return *moving_edge;
+  // The moving-edge settings with their 180 convolution masks, built once with the tracker:
+  // building them took 1.5 ms of the 2.4 ms a new ViSP tracker cost.
+  static std::unique_ptr<const vpMe> makeMovingEdge(const TrackerConfig& config) {
+    auto me = std::make_unique<vpMe>();
+    me->setMaskSize(5);
+    me->setMaskNumber(180);
+    me->setRange(static_cast<unsigned int>(config.me_range_px));
+    me->setThreshold(config.me_threshold);
+    me->setMu1(0.5);
+    me->setMu2(0.5);
+    me->setSampleStep(config.me_sample_step_px);
+    return me;
   }
-  mutable std::unique_ptr<vpMe> moving_edge;
+  std::unique_ptr<const vpMe> moving_edge;
 
   // A new ViSP tracker for every request: one that was used before keeps part of that track's
   // state through the next initialisation (a pose 2 mm apart, or a refusal of good points after
@@ -318,7 +316,7 @@ struct Tracker::Impl {
     int type = vpMbGenericTracker::EDGE_TRACKER;
     if (config.use_depth) type |= vpMbGenericTracker::DEPTH_DENSE_TRACKER;
     auto t = std::make_unique<vpMbGenericTracker>(1, type);
-    t->setMovingEdge(movingEdge());
+    t->setMovingEdge(*moving_edge);
     t->setAngleAppear(vpMath::rad(70.0));
     t->setAngleDisappear(vpMath::rad(80.0));
     t->setNearClippingDistance(0.05);
@@ -460,6 +458,7 @@ struct Tracker::Impl {
 Tracker::Tracker(const std::string& models_dir, TrackerConfig config)
     : impl_(std::make_unique<Impl>()) {
   impl_->config = config;
+  impl_->moving_edge = Impl::makeMovingEdge(config);
   for (const auto cls : sim::kAllPartClasses) {
     const auto i = static_cast<std::size_t>(cls);
     impl_->models[i] = ObjectModel::load(models_dir, cls);
