@@ -58,9 +58,9 @@ void runNavBench(const Options& options, std::vector<Figure>& figures) {
   const auto map =
       std::make_shared<const planning::OccupancyMap>(planning::testing::workstationGrid());
   planning::NavigatorConfig config;
-  config.robot = planning::navRobotParams(sim::RobotModel::load(
-      (options.source_root.empty() ? std::string(".") : options.source_root) +
-      "/assets/robot/kmr_iiwa.json"));
+  config.robot = planning::navRobotParams(
+      sim::RobotModel::load((options.source_root.empty() ? std::string(".") : options.source_root) +
+                            "/assets/robot/kmr_iiwa.json"));
   const planning::testing::WorkstationPoses poses;
 
   // astar_ms: median over 100 start/goal pairs (named poses and random free poses).
