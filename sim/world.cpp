@@ -158,9 +158,8 @@ struct World::Impl {
       p.X_WO = X_WO;
       p.v_WO.setZero();
       p.w_W.setZero();
-      p.wake();
+      part_set.wake(p);
       p.pose_version++;
-      part_set.sim_dirty = true;
       return;
     }
     throw std::out_of_range("World::setPartPose: no part " + id);

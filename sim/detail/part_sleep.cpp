@@ -8,8 +8,7 @@ namespace evb::sim::detail {
 void wakeAround(PartSet& set, const Eigen::AlignedBox3d& region) {
   for (PartRuntime& p : set.parts) {
     if (p.asleep && p.collider.aabbInWorld(p.X_WO, 0.0).intersects(region)) {
-      p.wake();
-      set.sim_dirty = true;
+      set.wake(p);
     }
   }
 }
@@ -36,8 +35,7 @@ void PartSleep::wakeNearMovers(PartSet& set,
     Eigen::AlignedBox3d box = p.collider.aabbInWorld(p.X_WO, 0.0);
     for (const auto& m : movers) {
       if (box.intersects(m)) {
-        p.wake();
-        set.sim_dirty = true;
+        set.wake(p);
         break;
       }
     }

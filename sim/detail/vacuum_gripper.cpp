@@ -49,17 +49,15 @@ void VacuumGripper::attach(int i, const Eigen::Isometry3d& X_WE, const Eigen::Is
   set.held = i;
   X_EO_held_ = X_WE.inverse() * p.X_WO;
   dynamics.setWeldFrames(p.weld, X_BodyCup, X_EO_held_.inverse());
-  p.wake();
-  set.sim_dirty = true;
+  set.wake(p);  // also rebuilds the Simbody state with the new weld
   worldLogger()->debug("vacuum: holding {}", p.spec.id);
 }
 
 void VacuumGripper::release(PartSet& set) {
   if (set.held < 0) return;
   PartRuntime& p = set.parts[set.held];
-  p.wake();
   set.held = -1;
-  set.sim_dirty = true;
+  set.wake(p);  // also rebuilds the Simbody state without the weld
   worldLogger()->debug("vacuum: released {}", p.spec.id);
 }
 

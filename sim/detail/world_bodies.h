@@ -39,14 +39,6 @@ struct PartRuntime {
   std::size_t weld = 0;            // its vacuum weld in SimbodyModel::welds
   int scene_index = -1;            // its body in the published SceneGeometry
   std::uint64_t pose_version = 1;  // bumped whenever X_WO changes
-
-  /// Free to move again, with its rest clock and averages started afresh.
-  void wake() {
-    asleep = false;
-    rest_time_s = 0.0;
-    v_com_avg.setZero();
-    w_avg.setZero();
-  }
 };
 
 /// All parts, the one on the cup, and whether the Simbody state must be rebuilt.
@@ -56,6 +48,16 @@ struct PartSet {
   /// The bookkeeping (a part, the hold, the robot's reference) changed since the Simbody state was
   /// built from it: PartDynamics rebuilds it before integrating again.
   bool sim_dirty = true;
+
+  /// Frees p (one of parts) to move again, with its rest clock and averages started afresh; the
+  /// Simbody state is rebuilt before the next integration.
+  void wake(PartRuntime& p) {
+    p.asleep = false;
+    p.rest_time_s = 0.0;
+    p.v_com_avg.setZero();
+    p.w_avg.setZero();
+    sim_dirty = true;
+  }
 
   /// True while some part is awake and not held: only then does the integrator run.
   bool anyFreeAwake() const {
