@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 namespace evb::planning {
 namespace {
@@ -25,6 +27,14 @@ sim::Pose2 compose(const sim::Pose2& a, const sim::Pose2& b) {
 
 Amcl::Amcl(std::shared_ptr<const OccupancyMap> map, AmclConfig config)
     : map_(std::move(map)), config_(config), rng_(config.seed) {
+  // The KLD bound divides by these: a zero would make the sample size (and the bins) undefined.
+  for (const auto& [name, value] :
+       {std::pair{"kld_err", config.kld_err}, std::pair{"kld_bin_xy_m", config.kld_bin_xy_m},
+        std::pair{"kld_bin_yaw_rad", config.kld_bin_yaw_rad}}) {
+    if (!(value > 0.0) || !std::isfinite(value))
+      throw std::invalid_argument(std::string("AmclConfig::") + name + " must be positive, got " +
+                                  std::to_string(value));
+  }
   // Likelihood field, precomputed once. The distance to the obstacle surface is taken from a
   // signed distance (positive in free space, negative inside obstacles, zero on the boundary
   // between cells), interpolated onto a finer grid: an unsigned field measured to cell centres

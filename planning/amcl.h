@@ -62,6 +62,8 @@ struct Particle {
 /// moves smoothly between scans. Not thread-safe.
 class Amcl {
  public:
+  /// Throws std::invalid_argument, naming the field, for a KLD error or bin size that is not a
+  /// positive number.
   Amcl(std::shared_ptr<const OccupancyMap> map, AmclConfig config = {});
 
   /// Draws the particles around `mean` (Gaussian in x, y, yaw). The next odometry pose becomes the

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <stdexcept>
+#include <string>
+
 #include "tests/planning/nav_sim.h"
 
 namespace evb::planning {
@@ -93,6 +97,24 @@ TEST(AmclTest, KeepsAsManyParticlesAsTheSpreadNeeds) {
   EXPECT_GE(r.particles_at_end, static_cast<std::size_t>(defaults.min_particles));
   EXPECT_LE(r.particles_at_end, 330u);
   EXPECT_LT(r.max_error_after_5s_m, 0.05);
+}
+
+TEST(AmclTest, AKldBinOrErrorThatIsNotPositiveIsRefusedByName) {
+  const auto map = std::make_shared<const OccupancyMap>(testing::workstationGrid());
+  AmclConfig cfg;
+  cfg.kld_bin_xy_m = 0.0;
+  try {
+    Amcl amcl(map, cfg);
+    FAIL() << "a zero bin size was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kld_bin_xy_m"), std::string::npos) << e.what();
+  }
+  cfg = AmclConfig{};
+  cfg.kld_err = -0.01;
+  EXPECT_THROW(Amcl(map, cfg), std::invalid_argument);
+  cfg = AmclConfig{};
+  cfg.kld_bin_yaw_rad = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(Amcl(map, cfg), std::invalid_argument);
 }
 
 TEST(AmclTest, DeterministicForASeed) {
