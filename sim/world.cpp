@@ -17,6 +17,7 @@
 // No Simbody here: this file only forwards to the pieces, in the order the substep needs them.
 #include "sim/world.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "sim/detail/arm_motion.h"
@@ -75,6 +76,8 @@ struct World::Impl {
     h = options.max_substep_s;
     if (!(h > 0.0 && h <= 0.01))
       throw std::invalid_argument("WorldOptions::max_substep_s out of range");
+    if (!(options.sleep_average_s > 0.0 && std::isfinite(options.sleep_average_s)))
+      throw std::invalid_argument("WorldOptions::sleep_average_s must be positive");
     // The members, not the arguments: the model and the parts keep pointers into them.
     detail::buildRobot(robot, base, arm, dynamics.model(), links);
     statics = detail::buildStatics(scenario);

@@ -77,6 +77,7 @@ struct WorldOptions {
 /// World.
 class World {
  public:
+  /// Throws std::invalid_argument, naming the field, for WorldOptions out of range.
   World(const Scenario& scenario, const RobotModel& robot, const PartCatalog& catalog,
         std::uint64_t seed, const WorldOptions& options = {});
   /// Loads the scenario (name or path), its robot and catalogue, and builds the world.

@@ -45,8 +45,8 @@ void PartSleep::wakeNearMovers(PartSet& set,
 void PartSleep::sleepAtRest(PartSet& set, double h_s) const {
   std::vector<PartRuntime>& parts = set.parts;
   const int held = set.held;
-  // An exponential moving average with time constant sleep_average_s.
-  const double blend = std::min(1.0, h_s / std::max(options_.sleep_average_s, 1e-9));
+  // An exponential moving average with time constant sleep_average_s (positive: the World checks).
+  const double blend = std::min(1.0, h_s / options_.sleep_average_s);
   for (std::size_t i = 0; i < parts.size(); ++i) {
     PartRuntime& p = parts[i];
     if (p.asleep || static_cast<int>(i) == held) continue;

@@ -157,6 +157,20 @@ TEST(World, AStackOfEightModulesFallsAsleepSoonAfterTheLastLands) {
   }
 }
 
+TEST(World, OptionsOutOfRangeAreRefusedByName) {
+  const auto& a = testing::assets("case_a");
+  for (const auto& [field, options] :
+       {std::pair{"max_substep_s", WorldOptions{.max_substep_s = 0.0}},
+        std::pair{"sleep_average_s", WorldOptions{.sleep_average_s = 0.0}}}) {
+    try {
+      World w(a.scenario, a.robot, a.catalog, 1, options);
+      ADD_FAILURE() << field << " = 0 was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
 // An L bracket let go 33 cm above one that lies in the bin turned the same way, 2 cm along its
 // flange (case A seed 10's last bracket, released at the pose the place planner chose): the
 // brackets nest, and the falling one must come to rest in the bin, not leap out of it.
